@@ -8,8 +8,10 @@
 //       DIR/latest.md, DIR/latest.json and DIR/latest.svg. --reuse-cgal takes CGAL's numbers
 //       (e.g. for man-3) from an earlier suite run on the same mesh files (CGAL does not change; saves minutes).
 //   meshrig_bench make BASE.off LEVELS OUT.(ply|off)   Loop-subdivide and write a mesh
-//   meshrig_bench run MESH [--out DIR] [--repeat N] [--cgal-json F --cgal-skeleton F]
-//       read, diagnose, rig (skeleton + weights), write .skeleton.json/.dae/.glb; prints JSON
+//   meshrig_bench run MESH [--out DIR] [--repeat N] [--cgal-json F --cgal-skeleton F] [--named BASE.off]
+//       read, diagnose, rig (skeleton + weights), write .skeleton.json/.dae/.glb; prints JSON.
+//       --named: the named-extremity check of the tests against BASE.off (the mesh MESH was
+//       subdivided from; its file name picks the rules of tests/skeleton_quality.h)
 //   meshrig_bench report RUN.json... | latest.json --out DIR   tables, JSON and plot again
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -38,6 +40,7 @@
 #include "core/pipeline.h"
 #include "core/subdivide.h"
 #include "core/winding_number.h"
+#include "tests/skeleton_quality.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
@@ -324,7 +327,8 @@ struct Stage {
 
 int cmd_run(const Args& a) {
   if (a.positional.size() != 1) {
-    std::cerr << "usage: meshrig_bench run MESH [--out DIR] [--repeat N] [--cgal-json F --cgal-skeleton F]\n";
+    std::cerr << "usage: meshrig_bench run MESH [--out DIR] [--repeat N] [--cgal-json F --cgal-skeleton F] "
+                 "[--named BASE.off]\n";
     return 2;
   }
   const std::string mesh_path = a.positional[0];
@@ -442,6 +446,24 @@ int cmd_run(const Args& a) {
         if (joints[i].parent >= 0) edges.emplace_back(joints[i].parent, static_cast<int>(i));
       }
       j["quality"] = skeleton_quality(wn, diagonal, nodes, edges);
+      if (a.has("named")) {
+        // The tests' rule (tests/resolution_test.cpp): points from the base mesh, a leaf
+        // within 0.05 of its diagonal at each, at most 3 leaves beyond them.
+        const fs::path base = a.get("named", "");
+        const Mesh bm = read_mesh_file(base.string());
+        const auto named = quality::named_extremities(base.filename().string(), bm);
+        if (!named.empty()) {
+          const auto c = quality::check_extremities(named, rig.skeleton, quality::diagonal(bm.V));
+          j["quality"]["extremities_named"] = named.size();
+          j["quality"]["extremities_found"] = c.found();
+          j["quality"]["extremities_pass"] = c.passes();
+          json miss = json::array();
+          for (std::size_t i = 0; i < named.size(); ++i)
+            if (!(c.nearest_leaf[i] < 0.05 * c.diagonal))
+              miss.push_back({{"name", named[i].name}, {"nearest_leaf_diagonals", round_to(c.nearest_leaf[i] / c.diagonal, 1e-3)}});
+          j["quality"]["extremities_missed"] = miss;
+        }
+      }
     }
     if (have_cgal_skeleton) {
       Eigen::MatrixXd nodes;
@@ -607,10 +629,10 @@ std::string svg_plot(const json& results) {
 std::string markdown_table(const json& results, const json& machine) {
   std::ostringstream md;
   md << "| mesh | vertices | read | skeleton | weights | exports | **meshrig wall** | meshrig CPU | peak MB "
-        "| joints | leaves | inside | **CGAL wall** | CGAL CPU | CGAL peak MB | CGAL nodes | CGAL leaves "
+        "| joints | leaves | inside | extremities | **CGAL wall** | CGAL CPU | CGAL peak MB | CGAL nodes | CGAL leaves "
         "| CGAL inside | **CGAL / ours** wall | CPU |\n";
   md << "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
-        "| ---: | ---: | ---: | ---: | ---: |\n";
+        "| ---: | ---: | ---: | ---: | ---: | ---: |\n";
   for (const auto& r : results) {
     md << "| " << r.value("label", "?") << " | " << r.value("vertices", 0) << " | ";
     if (r.contains("total_seconds")) {
@@ -629,9 +651,14 @@ std::string markdown_table(const json& results, const json& machine) {
       const auto& q = r["quality"];
       md << q.value("joints", 0) << " | " << q.value("leaves", 0) << " | "
          << fmt(100.0 * q.value("inside_fraction", 0.0), 1) << "% | ";
+      if (q.contains("extremities_named"))
+        md << q.value("extremities_found", 0) << "/" << q.value("extremities_named", 0)
+           << (q.value("extremities_pass", false) ? " ✓" : " ✗") << " | ";
+      else
+        md << "— | ";
     } else {
       md << "— | — | — | — | " << (r.contains("error") ? "error" : "—") << " | — | "
-         << fmt(r.value("peak_rss_mb", 0.0), 0) << " | — | — | — | ";
+         << fmt(r.value("peak_rss_mb", 0.0), 0) << " | — | — | — | — | ";
     }
     if (r.contains("cgal") && r["cgal"].contains("skeleton_seconds")) {
       const auto& c = r["cgal"];
@@ -661,7 +688,9 @@ std::string markdown_table(const json& results, const json& machine) {
         "skeleton = every rig stage except weights; exports = skeleton JSON + COLLADA + GLB (bytes built and "
         "written). meshrig wall = sum of the stages' wall times, the best of the run's repeats; peak MB = the "
         "process's peak RSS. inside = fraction of points sampled along the bones (every diagonal/500) with "
-        "generalized winding number > 0.5; leaves = degree-1 joints. CGAL: "
+        "generalized winding number > 0.5; leaves = degree-1 joints; extremities = named extremities "
+        "(tests/skeleton_quality.h, taken from the base mesh) with a leaf within 0.05 diagonals, ✓ when "
+        "also at most 3 leaves are beyond them (the test's rule). CGAL: "
         "`extract_mean_curvature_flow_skeleton`, default parameters, skeleton only (its read excluded); "
         "† = CGAL's numbers reused from an earlier run on the same file (`--reuse-cgal`).\n";
 
@@ -905,6 +934,7 @@ int cmd_suite(const Args& a) {
       std::string cmd = sh_quote((self_dir() / "meshrig_bench").string()) + " run " + sh_quote(mesh.string()) +
                         " --out " + sh_quote((work / label).string()) + " --repeat " + repeat;
       if (fs::exists(cgal_skel)) cmd += " --cgal-skeleton " + sh_quote(cgal_skel.string());
+      if (fs::exists(base)) cmd += " --named " + sh_quote(base.string());
       const int rc = sh(cmd, run_json);
       json r = read_json_line(run_json);
       if (!r.is_object()) {

@@ -79,7 +79,8 @@ TEST(Resolution, Man70kOneTreeInsideTheMesh) {
 // pruned as a twig; two extra leaves at the right hand. Contraction stops after 3 iterations at
 // area ratio 0.11 (volume ratio < 1e-3), and on man the skeleton changes this much with any
 // change of the proxy (proxy 2000/3000/4000/6000 vertices at 17.5k, 70k and 280k each give
-// a different root and 6-15 leaves).
+// a different root and 6-15 leaves). Even the float32 rounding of the benchmark's PLY copy of
+// this mesh changes it: 36 joints, 8 leaves, all five named found.
 TEST(Resolution, DISABLED_Man70kLeafAtEveryNamedExtremity) {
   expect_quality_after_subdivision("man.off", 1, {false, false, true});
 }
