@@ -260,6 +260,38 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
       if (!t.alive[i]) t.owner[i] = root;  // unreachable (should not happen on one component)
       if (t.alive[i] && t.parent[i] >= 0) t.children[t.parent[i]].push_back(i);
     }
+    // Each edge left out of the tree closed a cycle. A cycle shorter than cycle_radii
+    // local radii is a loop that surgery left inside a limb, not a handle: cutting it
+    // leaves two parallel chains ending at the cut, so the shorter one is dropped.
+    for (auto [a, b] : s.edges) {
+      if (!t.alive[a] || !t.alive[b] || t.parent[a] == b || t.parent[b] == a) continue;
+      double cycle = dist[a] + dist[b] + t.len(a, b);
+      {  // minus twice the root distance of the lowest common ancestor
+        std::vector<char> on(n, 0);
+        for (int x = a; x >= 0; x = t.parent[x]) on[x] = 1;
+        int l = b;
+        while (l >= 0 && !on[l]) l = t.parent[l];
+        if (l < 0) continue;
+        cycle -= 2 * dist[l];
+      }
+      double r = std::max(t.radius[a], t.radius[b]);
+      if (!(cycle < opt.cycle_radii * r)) continue;
+      double inf = std::numeric_limits<double>::infinity(), lu = inf, lv = inf;
+      std::vector<int> pu, pv;
+      int tu = -1, tv = -1;
+      if (t.num_children(a) == 0) tu = chain_top(t, a, lu, &pu);
+      if (t.num_children(b) == 0) tv = chain_top(t, b, lv, &pv);
+      if (tu < 0 && tv < 0) continue;
+      const std::vector<int>& drop = lu <= lv ? pu : pv;
+      int top = lu <= lv ? tu : tv;
+      for (int i : drop) {
+        t.alive[i] = 0;
+        t.owner[i] = top;
+        t.area[top] += t.area[i];
+        t.children[i].clear();
+      }
+      t.remove_child(top, drop.back());
+    }
   }
   t.points = &stats.points;
   prune_twigs(t, opt.prune_radii, opt.prune_reach_radii);

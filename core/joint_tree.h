@@ -26,6 +26,9 @@ struct JointTreeOptions {
   // ...unless their mesh region reaches farther than this many radii from that node
   // (contraction retracts limb ends, so a short branch may stand for a long limb).
   double prune_reach_radii = 1.8;
+  // A cycle shorter than this many local radii (the larger at its cut) is a loop inside a
+  // limb, not a handle: of the two chains its cut leaves, the shorter is dropped.
+  double cycle_radii = 12.0;
   // Branch points joined by a path shorter than this many local radii are merged.
   double merge_radii = 0.8;
   // If set, a bone whose samples leave the mesh (winding number <= 0.5) is split at the

@@ -192,8 +192,8 @@ inline std::vector<Extremity> named_extremities(const std::string& name, const M
     add("right hand", rest.back());
   } else if (name == "camel.off") {
     // y-up, head at +z, standing: feet = the soles in each (side of x, half of z);
-    // head = the highest tip; tail = the min z vertex, its hanging tip (the tail hangs by
-    // the thighs, whose geodesic distance is larger: its tip is no geodesic maximum).
+    // head = the highest tip; tail = the rearmost (min z) tip other than the four lowest
+    // (the feet). (The min z vertex is no tail: it is the hock of the left hind leg.)
     for (int front = 0; front < 2; ++front)
       for (int right = 0; right < 2; ++right)
         out.push_back(
@@ -201,10 +201,9 @@ inline std::vector<Extremity> named_extremities(const std::string& name, const M
              sole(m, 1, [&](const Eigen::RowVector3d& p) {
                return (p.z() > 0) == bool(front) && (p.x() > 0) == bool(right);
              })});
-    add("head", by(m, tips, 1).back());
-    add("tail",
-        argmax(
-            m, [](const Eigen::RowVector3d& p) { return -p.z(); }, [](auto&&) { return true; }));
+    const std::vector<int> t = by(m, tips, 1);
+    add("head", t.back());
+    add("tail", by(m, std::vector<int>(t.begin() + 4, t.end()), 2).front());
   } else if (name == "hand.off") {
     // A fist, wrist cap at min z. Thumb tip = the lowest-y (palm side) tip of the geodesic
     // distance from the wrist cap (the vertices within 0.01 diagonals of min z). The four

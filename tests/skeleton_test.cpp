@@ -161,7 +161,7 @@ TEST(Skeleton, JointsAndBonesLieInsideTheMesh) {
 }
 
 TEST(Skeleton, LeafJointAtEveryNamedExtremity) {
-  for (const char* name : {"man.off", "homer.off"}) expect_extremities(name);
+  for (const char* name : {"man.off", "homer.off", "camel.off", "elephant.off"}) expect_extremities(name);
 }
 
 // Zero-length bones cannot be oriented (Blender drops them on import): joints moved to the
@@ -177,14 +177,9 @@ TEST(Skeleton, EveryBoneHasLength) {
   }
 }
 
-// DISABLED: measured failures (nearest leaf, in diagonals): camel tail 0.167 (the proxy keeps the whole tail, but its lower
-// half, hanging by the thighs, ends in the hind legs' regions, also when the full mesh is
-// contracted; feet and head <= 0.036); elephant: all six named <= 0.027 but 10 leaves for 6 named
-// (beyond: (0.07, -0.10, 0.29) by the +z ear, (0.16, 0.43, 0.20) and (0.17, 0.32, 0.09)
-// by the raised trunk, (-0.04, 0.08, -0.06) with a 9-vertex region); hand (a fist: 4 joints,
-// 2 leaves) thumb tip 0.445.
+// DISABLED: measured failure: hand (a fist: 4 joints, 2 leaves) thumb tip 0.445 diagonals.
 TEST(Skeleton, DISABLED_LeafJointAtEveryNamedExtremityStillFailing) {
-  for (const char* name : {"camel.off", "elephant.off", "hand.off"}) expect_extremities(name);
+  expect_extremities("hand.off");
 }
 
 // DISABLED: measured failure on homer: 5 leaves instead of 6 after one Loop subdivision
