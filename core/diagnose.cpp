@@ -142,9 +142,16 @@ void require_riggable(const Diagnostics& d) {
       also += "; " + n(d.non_manifold_edges, "non-manifold edge", "non-manifold edges");
     if (d.non_manifold_vertices > 0)
       also += "; " + n(d.non_manifold_vertices, "non-manifold vertex", "non-manifold vertices");
+    const int limit = d.intake.fill_max_edges;
+    const std::string repair =
+        limit == 0 ? "; fill holes with --fill-holes[=N] (API option fill_holes)"
+                   : " (holes of more than " + std::to_string(limit) +
+                         " edges stay open: raise --fill-holes=N / fill_holes; holes that touch "
+                         "another at a vertex stay open too)";
     throw Error(ErrorCode::open_mesh, "mesh has " + n(d.boundary_loops, "hole", "holes") + " (" +
                                           n(d.boundary_edges, "boundary edge", "boundary edges") +
-                                          also + "); the skeleton needs a closed surface");
+                                          also + ")" + (limit ? " left after filling" : "") +
+                                          "; the skeleton needs a closed surface" + repair);
   }
   if (d.non_manifold_edges > 0 || d.non_manifold_vertices > 0)
     throw Error(ErrorCode::non_manifold,

@@ -14,6 +14,15 @@ nlohmann::json to_json(const Diagnostics& d) {
       {"unreferenced_vertices_dropped", d.intake.unreferenced_vertices_dropped},
       {"vertices_welded", d.intake.vertices_welded},
   };
+  j["fill_holes"] = {
+      {"max_edges", d.intake.fill_max_edges},  // 0: not filled
+      {"holes_filled", d.intake.holes_filled},
+      {"edges_filled", d.intake.hole_edges_filled},
+      {"holes_left", d.intake.holes_left},
+      {"edges_left", d.intake.hole_edges_left},
+      {"vertices_added", d.intake.fill_vertices_added},
+      {"faces_added", d.intake.fill_faces_added},
+  };
   j["vertices"] = d.vertices;
   j["faces"] = d.faces;
   j["components"] = d.components;

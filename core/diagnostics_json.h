@@ -6,7 +6,8 @@
 
 namespace meshrig {
 
-// {"format", "input": {...counts}, "vertices", "faces", "components", "boundary_edges",
+// {"format", "input": {...counts}, "fill_holes": {"max_edges" (0: off), "holes_filled",
+//  "edges_filled", "holes_left", "edges_left", "vertices_added", "faces_added"}, "vertices", "faces", "components", "boundary_edges",
 //  "boundary_loops", "non_manifold_edges", "non_manifold_vertices",
 //  "orientation_consistent", "inconsistent_edges", "genus": [...], "component_faces": [...],
 //  "closed_manifold", "bbox": {"min": [x,y,z], "max": [x,y,z]}}

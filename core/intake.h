@@ -23,6 +23,10 @@ struct ReadOptions {
   std::size_t max_bytes = 256ull << 20;       // larger input -> too_large
   std::size_t max_vertices = 2'000'000;       // more input vertices -> too_large
   std::size_t max_faces = 8'000'000;          // more triangles -> too_large
+  // 0: holes stay open (require_riggable refuses them). Else, after cleanup, holes of at
+  // most this many boundary edges are filled (core/fill_holes.h), 3..2000; the counts go
+  // into IntakeReport. New vertices and faces are appended to Mesh::V and Mesh::F only.
+  int fill_holes = 0;
 };
 
 // What cleanup did, in counts.
@@ -35,6 +39,11 @@ struct IntakeReport {
   std::size_t degenerate_faces_dropped = 0;   // zero-area or repeated-index triangles
   std::size_t unreferenced_vertices_dropped = 0;
   std::size_t vertices_welded = 0;            // input vertices merged into another
+  // Hole filling (ReadOptions::fill_holes; all 0 when it is off).
+  int fill_max_edges = 0;                     // the limit used
+  std::size_t holes_filled = 0, hole_edges_filled = 0;
+  std::size_t holes_left = 0, hole_edges_left = 0;  // too large or not a simple loop
+  std::size_t fill_vertices_added = 0, fill_faces_added = 0;
 };
 
 // Reads a mesh. `name` is a file name (its extension picks the format when

@@ -13,7 +13,8 @@ struct Mesh {
   Eigen::MatrixXi input_F;
   // #V by 3 welded positions (identical positions merged, unreferenced dropped).
   Eigen::MatrixXd V;
-  // #F by 3 triangles over welded indices; row i corresponds to input_F row i.
+  // #F by 3 triangles over welded indices; row i corresponds to input_F row i. Rows
+  // after #input_F (and rows of V no input vertex maps to) were added by hole filling.
   Eigen::MatrixXi F;
   // #input_V: welded index of each input vertex, or -1 if it is unreferenced.
   Eigen::VectorXi input_to_welded;

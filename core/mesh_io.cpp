@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "core/binary_io.h"
+#include "core/fill_holes.h"
 #include "core/intake.h"
 #include "core/intake_detail.h"
 
@@ -94,6 +95,11 @@ const char* to_string(MeshFormat f) {
 
 Mesh read_mesh_buffer(std::string_view bytes, const std::string& name, const ReadOptions& options,
                       IntakeReport* report) {
+  if (options.fill_holes != 0) {
+    FillHolesOptions fo;
+    fo.max_hole_edges = options.fill_holes;
+    validate(fo);
+  }
   if (bytes.size() > options.max_bytes)
     throw Error(ErrorCode::too_large, "the mesh is " + std::to_string(bytes.size()) +
                                           " bytes, over the limit of " +
@@ -143,7 +149,20 @@ Mesh read_mesh_buffer(std::string_view bytes, const std::string& name, const Rea
     case MeshFormat::automatic:
       break;
   }
-  return intake::build_mesh(raw, o, r);
+  Mesh mesh = intake::build_mesh(raw, o, r);
+  if (options.fill_holes != 0) {
+    FillHolesOptions fo;
+    fo.max_hole_edges = options.fill_holes;
+    const FillHolesReport fr = fill_holes(mesh, fo);
+    r.fill_max_edges = options.fill_holes;
+    r.holes_filled = fr.holes_filled;
+    r.hole_edges_filled = fr.edges_filled;
+    r.holes_left = fr.holes_left;
+    r.hole_edges_left = fr.edges_left;
+    r.fill_vertices_added = fr.vertices_added;
+    r.fill_faces_added = fr.faces_added;
+  }
+  return mesh;
 }
 
 Mesh read_mesh_file(const std::string& path, const ReadOptions& options, IntakeReport* report) {

@@ -82,7 +82,9 @@ Args parse(const CommandSpec& spec, int argc, char** argv) {
       o = find(spec, "", s[1]);
       if (!o) throw bad("unknown option '" + s + "' for '" + spec.name + "' (see meshrig " + spec.name + " --help)");
     }
-    if (o->metavar.empty()) {
+    if (o->optional_value) {
+      a.values[o->name] = has_inline ? value : "";
+    } else if (o->metavar.empty()) {
       if (has_inline) throw bad("option --" + o->name + " takes no value");
       a.values[o->name] = "1";
     } else {
@@ -110,7 +112,8 @@ std::string help_text(const CommandSpec& spec) {
   for (const auto& o : spec.options) {
     std::string left = "  ";
     left += o.short_name ? std::string("-") + o.short_name + ", " : "    ";
-    left += "--" + o.name + (o.metavar.empty() ? "" : " " + o.metavar);
+    left += "--" + o.name +
+            (o.metavar.empty() ? "" : (o.optional_value ? "[=" + o.metavar + "]" : " " + o.metavar));
     os << left;
     if (left.size() < 30) os << std::string(30 - left.size(), ' ');
     else os << "\n" << std::string(30, ' ');

@@ -14,6 +14,7 @@ struct OptionSpec {
   std::string fallback;  // default value shown in --help; empty if none
   char short_name = 0;   // 'o' for -o; 0 for none
   std::string env;       // environment variable read when the option is absent; empty for none
+  bool optional_value = false;  // with a metavar: "--name" alone (value "") or "--name=VALUE"
 };
 
 struct CommandSpec {

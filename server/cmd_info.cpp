@@ -4,6 +4,7 @@
 
 #include "core/diagnostics_json.h"
 #include "core/error.h"
+#include "core/fill_holes.h"
 #include "core/intake.h"
 #include "server/args.h"
 #include "server/commands.h"
@@ -34,7 +35,9 @@ int cmd_info(int argc, char** argv) {
         std::to_string(ReadOptions{}.max_vertices)},
        {"max-faces", "N", "reject meshes with more triangles",
         std::to_string(ReadOptions{}.max_faces)},
-       {"max-bytes", "N", "reject larger files", std::to_string(ReadOptions{}.max_bytes)}},
+       {"max-bytes", "N", "reject larger files", std::to_string(ReadOptions{}.max_bytes)},
+       {"fill-holes", "N", "fill holes of at most N boundary edges first (3..2000)",
+        std::to_string(FillHolesOptions{}.max_hole_edges) + " when given", 0, "", true}},
       1,
       1};
   const std::optional<Args> parsed = parse_or_help(spec, argc, argv);
@@ -55,6 +58,11 @@ int cmd_info(int argc, char** argv) {
       a.get_int("max-faces", static_cast<long long>(opt.max_faces), 1, big));
   opt.max_bytes = static_cast<std::size_t>(
       a.get_int("max-bytes", static_cast<long long>(opt.max_bytes), 1, big));
+  if (a.flag("fill-holes"))
+    opt.fill_holes = static_cast<int>(
+        a.get_or("fill-holes", "").empty()
+            ? FillHolesOptions{}.max_hole_edges
+            : a.get_int("fill-holes", 0, 3, kMaxHoleEdges));
   const std::string& path = a.positionals[0];
 
   IntakeReport report;
@@ -91,6 +99,12 @@ int cmd_info(int argc, char** argv) {
   std::printf("components:    %zu\n", d.components);
   std::printf("boundary:      %zu edges in %zu loops%s\n", d.boundary_edges, d.boundary_loops,
               d.boundary_edges == 0 ? " (closed)" : "");
+  if (r.fill_max_edges > 0)
+    std::printf(
+        "holes filled:  %zu holes (%zu edges) with %zu new vertices and %zu triangles; %zu holes "
+        "(%zu edges) left open (limit %d edges)\n",
+        r.holes_filled, r.hole_edges_filled, r.fill_vertices_added, r.fill_faces_added,
+        r.holes_left, r.hole_edges_left, r.fill_max_edges);
   std::printf("non-manifold:  %zu edges, %zu vertices\n", d.non_manifold_edges,
               d.non_manifold_vertices);
   if (d.orientation_consistent)

@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/exports.h"
+#include "core/fill_holes.h"
 #include "core/intake.h"
 #include "core/pipeline.h"
 #include "server/args.h"
@@ -99,6 +100,11 @@ int cmd_rig(int argc, char** argv) {
                     {"outputs", "LIST", "files to write, a subset of dae,glb,json", "dae,glb,json"},
                     {"max-influences", "N", "joints per vertex in the weights, 1..8", "4"},
                     {"up-axis", "Y|Z", "the mesh's up axis (COLLADA up_axis; glTF gets Y up)", "Y"},
+                    {"fill-holes", "N",
+                     "close holes of at most N boundary edges before the extraction (3..2000); "
+                     "the files keep the mesh as read",
+                     std::to_string(FillHolesOptions{}.max_hole_edges) + " when given", 0, "",
+                     true},
                     {"quiet", "", "no progress bar on stderr"},
                     {"json", "", "print a JSON summary on stdout"}},
                    1,
@@ -122,9 +128,15 @@ int cmd_rig(int argc, char** argv) {
   Skeleton given;
   if (skeleton_path) given = read_skeleton_json(read_text(*skeleton_path));
 
+  ReadOptions read_options;
+  if (a.flag("fill-holes"))
+    read_options.fill_holes = static_cast<int>(
+        a.get_or("fill-holes", "").empty() ? FillHolesOptions{}.max_hole_edges
+                                           : a.get_int("fill-holes", 0, 3, kMaxHoleEdges));
+
   const std::filesystem::path mesh_path = a.positionals[0];
   IntakeReport report;
-  Mesh mesh = read_mesh_file(mesh_path.string(), {}, &report);
+  Mesh mesh = read_mesh_file(mesh_path.string(), read_options, &report);
   // Extraction needs a closed manifold; skinning with a given skeleton does not.
   if (!skeleton_path) require_riggable(diagnose(mesh, report));
 
@@ -162,6 +174,13 @@ int cmd_rig(int argc, char** argv) {
     j["vertices"] = mesh.input_V.rows();
     j["faces"] = mesh.input_F.rows();
     j["joints"] = result.skeleton.joints.size();
+    if (report.fill_max_edges > 0)
+      j["fill_holes"] = {{"holes_filled", report.holes_filled},
+                         {"edges_filled", report.hole_edges_filled},
+                         {"holes_left", report.holes_left},
+                         {"edges_left", report.hole_edges_left},
+                         {"vertices_added", report.fill_vertices_added},
+                         {"faces_added", report.fill_faces_added}};
     nlohmann::ordered_json st = nlohmann::ordered_json::object();
     double total = 0;
     for (const auto& [stage, s] : result.stage_seconds) { st[stage] = s; total += s; }
