@@ -145,9 +145,9 @@ void require_riggable(const Diagnostics& d) {
     const int limit = d.intake.fill_max_edges;
     const std::string repair =
         limit == 0 ? "; fill holes with --fill-holes[=N] (API option fill_holes)"
-                   : " (holes of more than " + std::to_string(limit) +
-                         " edges stay open: raise --fill-holes=N / fill_holes; holes that touch "
-                         "another at a vertex stay open too)";
+                   : "; holes of more than " + std::to_string(limit) +
+                         " edges stay open (raise --fill-holes=N / fill_holes), and so do holes "
+                         "that touch another at a vertex";
     throw Error(ErrorCode::open_mesh, "mesh has " + n(d.boundary_loops, "hole", "holes") + " (" +
                                           n(d.boundary_edges, "boundary edge", "boundary edges") +
                                           also + ")" + (limit ? " left after filling" : "") +

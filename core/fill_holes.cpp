@@ -133,8 +133,13 @@ std::vector<Tri> triangulate_loop(const std::vector<Vec3>& P, const std::vector<
 // A hole's patch: vertices 0..n-1 are the loop's (mesh vertices), the rest are new.
 class Patch {
  public:
-  Patch(std::vector<Vec3> pos, std::vector<double> scale, std::vector<Tri> faces)
-      : pos_(std::move(pos)), scale_(std::move(scale)), faces_(std::move(faces)),
+  // rim_normals[k]: the unit normal of the mesh face across rim edge k -> k + 1.
+  Patch(std::vector<Vec3> pos, std::vector<double> scale, std::vector<Tri> faces,
+        std::vector<Vec3> rim_normals)
+      : pos_(std::move(pos)),
+        scale_(std::move(scale)),
+        faces_(std::move(faces)),
+        rim_normals_(std::move(rim_normals)),
         rim_(static_cast<int>(pos_.size())) {
     for (int f = 0; f < static_cast<int>(faces_.size()); ++f)
       for (int k = 0; k < 3; ++k) half_[{faces_[f][k], faces_[f][(k + 1) % 3]}] = f;
@@ -187,11 +192,19 @@ class Patch {
         if (c == d || half_.count({c, d}) || half_.count({d, c})) continue;
         if (c < rim_ && d < rim_ && has_rim_edge(c, d)) continue;
         if (angle(a, c, b) + angle(b, d, a) <= pi + 1e-9) continue;
-        const Vec3 old = unit_normal(pos_[a], pos_[b], pos_[c]) +
-                         unit_normal(pos_[b], pos_[a], pos_[d]);
+        // The flip must not fold the quad or its neighbours over (a bend past 90 degrees)
+        // unless they already were.
+        const Vec3 o1 = unit_normal(pos_[a], pos_[b], pos_[c]);
+        const Vec3 o2 = unit_normal(pos_[b], pos_[a], pos_[d]);
         const Vec3 n1 = unit_normal(pos_[a], pos_[d], pos_[c]);
         const Vec3 n2 = unit_normal(pos_[d], pos_[b], pos_[c]);
-        if (n1.dot(old) <= 0 || n2.dot(old) <= 0 || n1.dot(n2) <= 0) continue;
+        const double before =
+            std::max({bend(o1, o2), bend(o2, across(a, d, f2)), bend(o2, across(d, b, f2)),
+                      bend(o1, across(b, c, f1)), bend(o1, across(c, a, f1))});
+        const double after =
+            std::max({bend(n1, n2), bend(n1, across(a, d, f2)), bend(n2, across(d, b, f2)),
+                      bend(n2, across(b, c, f1)), bend(n1, across(c, a, f1))});
+        if (after > std::max(before, kFlipBend)) continue;
         half_.erase({a, b});
         half_.erase({b, a});
         faces_[f1] = {a, d, c};
@@ -208,19 +221,20 @@ class Patch {
     }
   }
 
-  // Whether two patch triangles that share an edge face apart (normals more than 90°
-  // apart) or a triangle is degenerate.
-  bool folded() const {
+  // The smallest cosine between the normals of two patch triangles sharing an edge
+  // (-1 if a triangle is degenerate); <= 0 means the patch folds over.
+  double min_cosine() const {
     std::vector<Vec3> n(faces_.size());
     for (std::size_t f = 0; f < faces_.size(); ++f) {
       n[f] = unit_normal(pos_[faces_[f][0]], pos_[faces_[f][1]], pos_[faces_[f][2]]);
-      if (n[f].isZero()) return true;
+      if (n[f].isZero()) return -1;
     }
+    double worst = 1;
     for (const auto& [e, f] : half_) {
       auto o = half_.find({e.second, e.first});
-      if (o != half_.end() && n[f].dot(n[o->second]) <= 0) return true;
+      if (o != half_.end()) worst = std::min(worst, n[f].dot(n[o->second]));
     }
-    return false;
+    return worst;
   }
 
   // Sorted neighbours of each patch vertex, over patch edges.
@@ -238,6 +252,19 @@ class Patch {
   }
 
  private:
+  static constexpr double kFlipBend = 1.0;  // 1 - cos(90°)
+
+  // The unit normal of the face across edge u -> v (of patch face `self`): a patch face,
+  // or the mesh face across a rim edge; zero if there is none.
+  Vec3 across(int u, int v, int self) const {
+    auto it = half_.find({v, u});
+    if (it != half_.end() && it->second != self)
+      return unit_normal(pos_[faces_[it->second][0]], pos_[faces_[it->second][1]],
+                         pos_[faces_[it->second][2]]);
+    if (u < rim_ && v < rim_ && v == (u + 1) % rim_) return rim_normals_[u];
+    return Vec3::Zero();
+  }
+
   int opposite(int f, int a, int b) const {
     for (int v : faces_[f])
       if (v != a && v != b) return v;
@@ -271,6 +298,7 @@ class Patch {
   std::vector<Vec3> pos_;
   std::vector<double> scale_;
   std::vector<Tri> faces_;
+  std::vector<Vec3> rim_normals_;
   int rim_;
   std::map<std::pair<int, int>, int> half_;  // directed edge -> its face
 };
@@ -313,13 +341,13 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
   {
     std::vector<int> fill(nb.start.begin(), nb.start.end() - 1);
     for (std::size_t s = 0, e; s < sides.size(); s = e) {
-      for (e = s + 1;
-           e < sides.size() && sides[e].lo == sides[s].lo && sides[e].hi == sides[s].hi;)
+      for (e = s + 1; e < sides.size() && sides[e].lo == sides[s].lo && sides[e].hi == sides[s].hi;)
         ++e;
       nb.list[fill[sides[s].lo]++] = sides[s].hi;
       nb.list[fill[sides[s].hi]++] = sides[s].lo;
     }
-    for (int v = 0; v < nv; ++v) std::sort(nb.list.begin() + nb.start[v], nb.list.begin() + nb.start[v + 1]);
+    for (int v = 0; v < nv; ++v)
+      std::sort(nb.list.begin() + nb.start[v], nb.list.begin() + nb.start[v + 1]);
   }
 
   // Boundary pieces (connected boundary edges), named by their smallest vertex.
@@ -336,7 +364,9 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
     pieces[uf.find(halves[h].from)].push_back(static_cast<int>(h));
 
   auto position = [&](int v) { return Vec3(V(v, 0), V(v, 1), V(v, 2)); };
-  auto face_normal = [&](int f) { return unit_normal(position(F(f, 0)), position(F(f, 1)), position(F(f, 2))); };
+  auto face_normal = [&](int f) {
+    return unit_normal(position(F(f, 0)), position(F(f, 1)), position(F(f, 2)));
+  };
 
   std::vector<Vec3> new_vertices;
   std::vector<Tri> new_faces;
@@ -380,8 +410,9 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
       if (tris.empty()) {
         info.outcome = HoleOutcome::no_triangulation;
       } else {
-        Patch patch(P, scale, std::move(tris));
-        if (options.density > 0) patch.refine(options.density, 100 * static_cast<std::size_t>(n) * n, has_rim_edge);
+        Patch patch(P, scale, std::move(tris), rim_normals);
+        if (options.density > 0)
+          patch.refine(options.density, 100 * static_cast<std::size_t>(n) * n, has_rim_edge);
         const int base = nv + static_cast<int>(new_vertices.size());
         auto global = [&](int local) { return local < n ? loop[local] : base + local - n; };
         const int added = static_cast<int>(patch.positions().size()) - n;
@@ -391,7 +422,8 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
           const std::vector<std::vector<int>> pnb = patch.neighbours();
           std::map<int, std::vector<int>> rim_nb;  // rim vertex (global) -> all neighbours
           for (int i = 0; i < n; ++i) {
-            std::vector<int> l(nb.list.begin() + nb.start[loop[i]], nb.list.begin() + nb.start[loop[i] + 1]);
+            std::vector<int> l(nb.list.begin() + nb.start[loop[i]],
+                               nb.list.begin() + nb.start[loop[i] + 1]);
             for (int j : pnb[i]) l.push_back(global(j));
             std::sort(l.begin(), l.end());
             l.erase(std::unique(l.begin(), l.end()), l.end());
@@ -433,16 +465,29 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
           if (lu.info() == Eigen::Success) {
             const Eigen::MatrixXd X = lu.solve(rhs);
             if (lu.info() == Eigen::Success && X.allFinite()) {
+              // The largest step towards the faired positions (1, 1/2, ... 1/64) that folds
+              // nothing; if every step folds and so does the unfaired patch, the least folded.
               const std::vector<Vec3> before = patch.positions();
-              const bool folded_before = patch.folded();
-              for (int u = 0; u < added; ++u) patch.positions()[n + u] = X.row(u).transpose();
-              if (patch.folded() && !folded_before) patch.positions() = before;  // fairing folded it
+              auto place = [&](double t) {
+                for (int u = 0; u < added; ++u)
+                  patch.positions()[n + u] =
+                      before[n + u] + t * (X.row(u).transpose() - before[n + u]);
+              };
+              double best_t = 0, best_cos = patch.min_cosine();
+              for (double t = 1; t > 0.01; t *= 0.5) {
+                place(t);
+                const double c = patch.min_cosine();
+                if (c > 0 || (best_cos <= 0 && c > best_cos)) best_t = t, best_cos = c;
+                if (c > 0) break;
+              }
+              place(best_t);
             }
           }
         }
         for (int u = n; u < static_cast<int>(patch.positions().size()); ++u)
           new_vertices.push_back(patch.positions()[u]);
-        for (const Tri& t : patch.faces()) new_faces.push_back({global(t[0]), global(t[1]), global(t[2])});
+        for (const Tri& t : patch.faces())
+          new_faces.push_back({global(t[0]), global(t[1]), global(t[2])});
         info.vertices_added = static_cast<std::size_t>(added);
         info.faces_added = patch.faces().size();
       }
@@ -461,7 +506,8 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
 
   FV.resize(nv + static_cast<Eigen::Index>(new_vertices.size()), 3);
   FV.topRows(nv) = V;
-  for (std::size_t i = 0; i < new_vertices.size(); ++i) FV.row(nv + static_cast<Eigen::Index>(i)) = new_vertices[i].transpose();
+  for (std::size_t i = 0; i < new_vertices.size(); ++i)
+    FV.row(nv + static_cast<Eigen::Index>(i)) = new_vertices[i].transpose();
   FF.resize(nf + static_cast<Eigen::Index>(new_faces.size()), 3);
   FF.topRows(nf) = F;
   for (std::size_t i = 0; i < new_faces.size(); ++i)

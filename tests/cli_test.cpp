@@ -40,3 +40,14 @@ TEST(Args, RejectsUnknownAndBadValues) {
   auto a = cli::parse(spec, 2, const_cast<char**>(bad_val));
   EXPECT_THROW(a.get_int("n", 1, 0, 10), Error);
 }
+
+TEST(Args, OptionalValue) {
+  cli::CommandSpec spec{"t", "t", "", {{"fill", "N", "fill", "", 0, "", true}}, 0, 0};
+  const char* bare[] = {"--fill"};
+  auto a = cli::parse(spec, 1, const_cast<char**>(bare));
+  EXPECT_TRUE(a.flag("fill"));
+  EXPECT_EQ(a.get_or("fill", "x"), "");
+  const char* valued[] = {"--fill=12"};
+  EXPECT_EQ(cli::parse(spec, 1, const_cast<char**>(valued)).get_int("fill", 0, 3, 100), 12);
+  EXPECT_NE(cli::help_text(spec).find("--fill[=N]"), std::string::npos);
+}

@@ -232,6 +232,14 @@ inline std::vector<Extremity> named_extremities(const std::string& name, const M
     add("tail", argmax(
                     m, [](const Eigen::RowVector3d& p) { return -p.x(); },
                     [](const Eigen::RowVector3d& p) { return p.y() > -0.35; }));
+  } else if (name == "mannequin-devil.off") {
+    // A head-and-neck bust (devil horns), not a whole figure: it has no hands or feet.
+    // z-up: the neck is cut off at min z (its one hole, closed by hole filling) and the
+    // crown is the max-z vertex, on the mid plane x = 0; the face looks towards -y.
+    // head = the crown's cap.
+    add("head", argmax(
+                    m, [](const Eigen::RowVector3d& p) { return p.z(); },
+                    [](auto&&) { return true; }));
   }
   return out;
 }
