@@ -82,7 +82,26 @@ double reach(const Tree& t, const std::vector<int>& path, const Eigen::Vector3d&
   return r;
 }
 
-void prune_twigs(Tree& t, double prune_radii, double reach_radii) {
+// Whether the twig from top to leaf (its nodes in path) is a protrusion: along the
+// direction top -> leaf its mesh region reaches beyond top's own region by at least
+// `radii` times the twig's thickness (its nodes' area-weighted radius). A head above a
+// broad shoulder node is short next to that node's radius, but sticks out of it.
+bool protrudes(const Tree& t, int top, int leaf, const std::vector<int>& path, double radii) {
+  if (!t.points || !(radii > 0)) return false;
+  Eigen::Vector3d dir = t.pos[leaf] - t.pos[top];
+  if (!(dir.norm() > 0)) return false;
+  dir.normalize();
+  double thick = 0, area = 0, top_ext = 0, twig_ext = 0;
+  for (int i : path) thick += t.area[i] * t.radius[i], area += t.area[i];
+  if (!(area > 0)) return false;
+  thick /= area;
+  for (const auto& q : (*t.points)[top]) top_ext = std::max(top_ext, (q - t.pos[top]).dot(dir));
+  for (int i : path)
+    for (const auto& q : (*t.points)[i]) twig_ext = std::max(twig_ext, (q - t.pos[top]).dot(dir));
+  return thick > 0 && twig_ext - top_ext >= radii * thick;
+}
+
+void prune_twigs(Tree& t, double prune_radii, double reach_radii, double protrude_radii) {
   while (true) {
     int best_leaf = -1, best_top = -1;
     double best_ratio = std::numeric_limits<double>::infinity();
@@ -102,6 +121,7 @@ void prune_twigs(Tree& t, double prune_radii, double reach_radii) {
       chain_top(t, leaf, length, &path);
       double far = reach(t, path, t.pos[top]) / std::max(t.radius[top], 1e-300);
       if (far >= reach_radii) continue;
+      if (protrudes(t, top, leaf, path, protrude_radii)) continue;
       best_ratio = ratio; best_leaf = leaf; best_top = top;
     }
     if (best_leaf < 0) return;
@@ -294,9 +314,9 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
     }
   }
   t.points = &stats.points;
-  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii);
+  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii, opt.prune_protrude_radii);
   merge_branch_points(t, opt.merge_radii);
-  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii);
+  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii, opt.prune_protrude_radii);
 
   // Chains between key nodes become bones: keep bends, split long stretches.
   const double detail = std::clamp(opt.detail, 0.0, 1.0);

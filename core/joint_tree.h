@@ -26,6 +26,9 @@ struct JointTreeOptions {
   // ...unless their mesh region reaches farther than this many radii from that node
   // (contraction retracts limb ends, so a short branch may stand for a long limb).
   double prune_reach_radii = 1.8;
+  // ...or unless, along the twig, its region sticks out of the region of that node by at
+  // least this many of the twig's own radii (a head above a broad shoulder node).
+  double prune_protrude_radii = 1.5;
   // A cycle shorter than this many local radii (the larger at its cut) is a loop inside a
   // limb, not a handle: of the two chains its cut leaves, the shorter is dropped.
   double cycle_radii = 12.0;

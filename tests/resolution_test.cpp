@@ -73,15 +73,12 @@ TEST(Resolution, Man70kOneTreeInsideTheMesh) {
   expect_quality_after_subdivision("man.off", 1, {true, true, false});
 }
 
-// DISABLED: measured failure (skeleton stages of main at 12:20): no leaf at the head (nearest
-// 0.419 diagonals): the curve skeleton's shoulder junction lies at the neck (z 0.377 of the
-// head's 0.486), it becomes the root (largest region volume), and the head branch above it is
-// pruned as a twig; two extra leaves at the right hand. Contraction stops after 3 iterations at
-// area ratio 0.11 (volume ratio < 1e-3), and on man the skeleton changes this much with any
-// change of the proxy (proxy 2000/3000/4000/6000 vertices at 17.5k, 70k and 280k each give
-// a different root and 6-15 leaves). Even the float32 rounding of the benchmark's PLY copy of
-// this mesh changes it: 36 joints, 8 leaves, all five named found.
-TEST(Resolution, DISABLED_Man70kLeafAtEveryNamedExtremity) {
+// The head used to be pruned here: the shoulder junction lies at the neck (z 0.377 of the
+// head's 0.486) and becomes the root, and the head branch above it was short next to the
+// root's radius; it is kept as a protrusion now (JointTreeOptions::prune_protrude_radii).
+// The skeleton of man still changes much with any change of the proxy (proxy 2000-6000
+// vertices give different roots and 6-15 leaves; contraction stops at area ratio ~0.1).
+TEST(Resolution, Man70kLeafAtEveryNamedExtremity) {
   expect_quality_after_subdivision("man.off", 1, {false, false, true});
 }
 
