@@ -346,4 +346,46 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   s = grown;
 }
 
+int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
+                      Skeleton& s, double margin) {
+  const int nj = int(s.joints.size());
+  if (nj == 0 || V.rows() == 0) return 0;
+  const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(), m = margin * diag;
+  std::vector<int> near(nj, 0);
+  std::vector<double> best(nj, std::numeric_limits<double>::infinity());
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    const Eigen::Vector3d p = V.row(v).transpose();
+    for (int j = 0; j < nj; ++j) {
+      double d = (p - s.joints[j].position).squaredNorm();
+      if (d < best[j]) best[j] = d, near[j] = int(v);
+    }
+  }
+  // Normals of those vertices only: one pass over the faces.
+  std::vector<int> slot(V.rows(), -1);
+  for (int j = 0; j < nj; ++j) slot[near[j]] = j;
+  std::vector<Eigen::Vector3d> N(nj, Eigen::Vector3d::Zero());
+  for (int f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      int j = slot[F(f, c)];
+      if (j < 0) continue;
+      Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), d = V.row(F(f, 2));
+      N[j] += (b - a).cross(d - a);  // area weighted, outward
+    }
+  int moved = 0;
+  for (int j = 0; j < nj; ++j) {
+    const int v = near[j];
+    Eigen::Vector3d n = N[slot[v]];
+    if (!(n.norm() > 0)) continue;
+    n.normalize();
+    const Eigen::Vector3d o = V.row(v).transpose(), p = s.joints[j].position;
+    const double depth = (o - p).dot(n);  // > 0: inside, below the surface at o
+    if (depth >= m) continue;
+    const Eigen::Vector3d q = p + (m - depth) * (-n);
+    if (!is_inside(inside, q)) continue;
+    s.joints[j].position = q;
+    ++moved;
+  }
+  return moved;
+}
+
 }  // namespace meshrig

@@ -47,6 +47,16 @@ struct FitOptions {
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
                  Eigen::VectorXi& vertex_joint, Skeleton& skeleton, const FitOptions& options = {});
 
+// The fit runs on the decimated proxy; this checks the joints against the input surface.
+// A joint that the input vertex nearest to it sees outside, or closer than `margin`
+// (diagonals), moves inwards along that vertex's normal to `margin` depth, if the proxy's
+// winding number `inside` still holds it there. O(#joints x #V + #F).
+// @param[in]     V  #V by 3 input positions (the coordinates of the skeleton)
+// @param[in]     F  #F by 3 triangles, outward oriented
+// @return the number of joints moved
+int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
+                      Skeleton& skeleton, double margin = 0.002);
+
 // Orders the joints parents first (branches from the root outwards, the longer subtree
 // first) and names them "root", "limb_<b>_<k>", "limb_<b>_end".
 // @return old index -> new index

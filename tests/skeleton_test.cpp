@@ -17,11 +17,13 @@
 #include "core/decimate.h"
 #include "core/error.h"
 #include "core/exports.h"
+#include "core/fit.h"
 #include "core/intake.h"
 #include "core/laplacian.h"
 #include "core/pipeline.h"
 #include "core/subdivide.h"
 #include "core/winding_number.h"
+#include "tests/mesh_util.h"
 #include "tests/skeleton_expect.h"
 #include "tests/test_util.h"
 
@@ -124,6 +126,29 @@ TEST(Decimate, KeepsClosedManifoldAndMapsEveryVertex) {
   EXPECT_EQ(dg.genus[0], 0);
   // Volume kept within a few percent.
   EXPECT_NEAR(signed_volume(DV, DF) / signed_volume(m.V, m.F), 1.0, 0.03);
+}
+
+// Joints that the input surface sees outside (or too near) move inwards; deep ones stay.
+TEST(Fit, KeepInsideInputMovesOnlyJointsAtTheSurface) {
+  Eigen::MatrixXd V0, V;
+  Eigen::MatrixXi F0, F;
+  test::octahedron(V0, F0);
+  loop_subdivide(V0, F0, SubdivideOptions{3}, V, F);
+  const double diag = diagonal(V);
+  WindingNumber wn(V, F);
+  Skeleton s;
+  s.joints.push_back({"root", -1, Eigen::Vector3d::Zero()});
+  // A surface vertex, pushed out by 0.001 diagonals along its direction from the centre.
+  Eigen::Vector3d top = V.row(0).transpose();
+  s.joints.push_back({"out", 0, top + 0.001 * diag * top.normalized()});
+  EXPECT_LE(std::abs(wn(s.joints[1].position)), 0.5);
+  EXPECT_EQ(keep_inside_input(V, F, wn, s, 0.002), 1);
+  EXPECT_EQ(s.joints[0].position, Eigen::Vector3d::Zero());
+  EXPECT_GT(std::abs(wn(s.joints[1].position)), 0.5);
+  const double depth = top.norm() - s.joints[1].position.norm();
+  EXPECT_GT(depth, 0.0015 * diag);
+  EXPECT_LT(depth, 0.01 * diag);
+  EXPECT_EQ(keep_inside_input(V, F, wn, s, 0.001), 0);  // deeper than that margin: stays
 }
 
 TEST(Contraction, ShrinksAreaAndVolume) {
