@@ -119,38 +119,46 @@ std::string write_collada(const Mesh& mesh, const Skeleton& skeleton, const Skin
   std::exception_ptr failure[2];
   std::thread geometry_lists([&] {
     try {
-      positions.reserve(static_cast<std::size_t>(n) * 3 * 11);
+      rig_export::TextBuffer t(static_cast<std::size_t>(n) * 3 * 11);
       for (Eigen::Index i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) append(positions, static_cast<float>(mesh.input_V(i, c)));
+        for (int c = 0; c < 3; ++c) t.item(static_cast<float>(mesh.input_V(i, c)));
+      positions = t.take(true);
       const Eigen::MatrixXd N = rig_export::input_normals(mesh);
-      normals.reserve(static_cast<std::size_t>(n) * 3 * 11);
+      rig_export::TextBuffer tn(static_cast<std::size_t>(n) * 3 * 11);
       for (Eigen::Index i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) append(normals, static_cast<float>(N(i, c)));
+        for (int c = 0; c < 3; ++c) tn.item(static_cast<float>(N(i, c)));
+      normals = tn.take(true);
     } catch (...) { failure[0] = std::current_exception(); }
   });
   std::thread triangle_list([&] {
     try {
-      tri_p.reserve(static_cast<std::size_t>(nf) * 6 * 7);
+      rig_export::TextBuffer t(static_cast<std::size_t>(nf) * 6 * 7);
       for (Eigen::Index f = 0; f < nf; ++f)
-        for (int c = 0; c < 3; ++c) { append(tri_p, mesh.input_F(f, c)); append(tri_p, mesh.input_F(f, c)); }
+        for (int c = 0; c < 3; ++c) {
+          t.item(mesh.input_F(f, c));
+          t.item(mesh.input_F(f, c));
+        }
+      tri_p = t.take(true);
     } catch (...) { failure[1] = std::current_exception(); }
   });
-  {  // the longest forms: no regrowth of a big list
+  {
+    // Sized for the usual forms (a list grows if longer).
     const std::size_t influences = static_cast<std::size_t>(n) * static_cast<std::size_t>(w.values.cols());
-    weights_list.reserve(influences * 15);
-    v.reserve(influences * 2 * 8);
-    vcount.reserve(static_cast<std::size_t>(n) * 2);
-  }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    int c = 0;
-    for (int k = 0; k < w.values.cols(); ++k) {
-      if (!(w.values(i, k) > 0)) continue;
-      append(weights_list, static_cast<float>(w.values(i, k)));
-      append(v, w.joints(i, k));
-      append(v, nw++);
-      ++c;
+    rig_export::TextBuffer tw(influences * 12), tv(influences * 2 * 8), tc(static_cast<std::size_t>(n) * 2);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      int c = 0;
+      for (int k = 0; k < w.values.cols(); ++k) {
+        if (!(w.values(i, k) > 0)) continue;
+        tw.item(static_cast<float>(w.values(i, k)));
+        tv.item(w.joints(i, k));
+        tv.item(nw++);
+        ++c;
+      }
+      tc.item(c);
     }
-    append(vcount, c);
+    weights_list = tw.take(true);
+    v = tv.take(true);
+    vcount = tc.take(true);
   }
   geometry_lists.join();
   triangle_list.join();

@@ -1,7 +1,10 @@
 // Shared pieces of the rig writers (COLLADA, glTF): checks, normals, ids, numbers.
 #pragma once
+#include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +47,68 @@ inline void append(std::string& s, int v) {
   s.append(buf, static_cast<std::size_t>(r.ptr - buf));  // (ptr, length): no _M_replace
   s.push_back(' ');
 }
+// Text written straight into a buffer kept at least 32 bytes ahead of its end: to_chars
+// formats each number in place (no per-number append call, which was a third of the JSON
+// writer's instructions). take() returns the text written.
+class TextBuffer {
+ public:
+  explicit TextBuffer(std::size_t expected = 0) : buf_(expected + 64, '\0') {}
+  void put(char c) {
+    room(1);
+    buf_[n_++] = c;
+  }
+  void put(std::string_view s) {
+    room(s.size());
+    std::memcpy(&buf_[n_], s.data(), s.size());
+    n_ += s.size();
+  }
+  // As append(std::string&, float) without the space: shortest round-trip form, no "-0".
+  void number(float v) {
+    room(32);
+    if (v == 0 || v == 1) {  // what to_chars writes for them
+      buf_[n_++] = v == 0 ? '0' : '1';
+      return;
+    }
+    n_ = std::size_t(std::to_chars(&buf_[n_], &buf_[n_] + 32, v).ptr - buf_.data());
+  }
+  void number(int v) {
+    room(32);
+    n_ = std::size_t(std::to_chars(&buf_[n_], &buf_[n_] + 32, v).ptr - buf_.data());
+  }
+  // printf's "%.9g" digits (std::to_chars with a precision is specified as that), no "-0".
+  void number_g9(double v) {
+    room(32);
+    if (v == 0 || v == 1) {  // "%.9g" of them
+      buf_[n_++] = v == 0 ? '0' : '1';
+      return;
+    }
+    n_ = std::size_t(
+        std::to_chars(&buf_[n_], &buf_[n_] + 32, v, std::chars_format::general, 9).ptr -
+        buf_.data());
+  }
+  // A list item: the number, then a space (as append()).
+  template <class T>
+  void item(T v) {
+    number(v);
+    put(' ');
+  }
+  std::size_t size() const { return n_; }
+  // The text; with drop_trailing_space, a list without its last space (as trimmed()).
+  std::string take(bool drop_trailing_space = false) {
+    if (drop_trailing_space && n_ > 0 && buf_[n_ - 1] == ' ') --n_;
+    buf_.resize(n_);
+    n_ = 0;
+    return std::move(buf_);
+  }
+
+ private:
+  void room(std::size_t k) {
+    if (buf_.size() - n_ < k + 32) buf_.resize(std::max(2 * buf_.size(), n_ + k + 64));
+  }
+  std::string buf_;
+  std::size_t n_ = 0;
+};
+
 // Drops the trailing space of an appended list.
 inline std::string& trimmed(std::string& s) {
   if (!s.empty() && s.back() == ' ') s.pop_back();

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/exports.h"
+#include "core/rig_export.h"
 
 namespace meshrig {
 
@@ -20,12 +21,6 @@ void append_number(std::string& out, double x) {
   if (x == 0) x = 0;  // no "-0"
   char buf[32];
   auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 9);
-  out.append(buf, static_cast<std::size_t>(r.ptr - buf));
-}
-
-void append_int(std::string& out, int x) {
-  char buf[16];
-  auto r = std::to_chars(buf, buf + sizeof buf, x);
   out.append(buf, static_cast<std::size_t>(r.ptr - buf));
 }
 
@@ -60,28 +55,31 @@ std::string write_skeleton_json(const Mesh& mesh, const Skeleton& skeleton, cons
   out += "]";
   if (weights) {
     const int n = weights->influences;
-    out.reserve(out.size() + std::size_t(weights->joints.rows()) * n * 16 + 64);
-    out += ",\n \"weights\": {\"influences\": " + std::to_string(n) + ",\n  \"joints\": [";
+    const std::size_t rows = std::size_t(weights->joints.rows());
+    rig_export::TextBuffer t(out.size() + rows * n * 16 + 64);
+    t.put(out);
+    t.put(",\n \"weights\": {\"influences\": " + std::to_string(n) + ",\n  \"joints\": [");
     for (Eigen::Index i = 0; i < weights->joints.rows(); ++i) {
-      out += i ? "," : "";
-      out += "[";
+      if (i) t.put(',');
+      t.put('[');
       for (int k = 0; k < n; ++k) {
-        if (k) out += ",";
-        append_int(out, weights->joints(i, k));
+        if (k) t.put(',');
+        t.number(weights->joints(i, k));
       }
-      out += "]";
+      t.put(']');
     }
-    out += "],\n  \"values\": [";
+    t.put("],\n  \"values\": [");
     for (Eigen::Index i = 0; i < weights->values.rows(); ++i) {
-      out += i ? "," : "";
-      out += "[";
+      if (i) t.put(',');
+      t.put('[');
       for (int k = 0; k < n; ++k) {
-        if (k) out += ",";
-        append_number(out, weights->values(i, k));
+        if (k) t.put(',');
+        t.number_g9(weights->values(i, k));
       }
-      out += "]";
+      t.put(']');
     }
-    out += "]}";
+    t.put("]}");
+    out = t.take();
   }
   out += "}\n";
   return out;
