@@ -10,6 +10,7 @@
 
 #include <pugixml.hpp>
 
+#include "core/error.h"
 #include "core/exports.h"
 #include "core/rig_export.h"
 
@@ -79,9 +80,46 @@ std::string translation(const Eigen::Vector3d& t) {
 
 }  // namespace
 
+namespace rig_export {
+
+std::string collada_positions(const Mesh& mesh) {
+  const Eigen::Index n = mesh.input_V.rows();
+  TextBuffer t(static_cast<std::size_t>(n) * 3 * 11);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) t.item(static_cast<float>(mesh.input_V(i, c)));
+  return t.take(true);
+}
+
+std::string collada_normals(const Eigen::MatrixXd& N) {
+  TextBuffer t(static_cast<std::size_t>(N.rows()) * 3 * 11);
+  for (Eigen::Index i = 0; i < N.rows(); ++i)
+    for (int c = 0; c < 3; ++c) t.item(static_cast<float>(N(i, c)));
+  return t.take(true);
+}
+
+std::string collada_triangles(const Mesh& mesh) {
+  const Eigen::Index nf = mesh.input_F.rows();
+  TextBuffer t(static_cast<std::size_t>(nf) * 6 * 7);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      t.item(mesh.input_F(f, c));  // VERTEX and NORMAL index
+      t.item(mesh.input_F(f, c));
+    }
+  return t.take(true);
+}
+
+}  // namespace rig_export
+
 std::string write_collada(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w,
                           const ExportOptions& options) {
+  return rig_export::collada(mesh, skeleton, w, options, nullptr);
+}
+
+std::string rig_export::collada(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w,
+                                const ExportOptions& options, ExportGeometry* geometry) {
   rig_export::check(mesh, skeleton, w);
+  if (geometry && geometry->normals.rows() != mesh.input_V.rows())
+    throw Error(ErrorCode::internal, "export: the prepared geometry is for another mesh");
   const Eigen::Index n = mesh.input_V.rows(), nf = mesh.input_F.rows();
   const int J = static_cast<int>(skeleton.joints.size());
   const std::string geom = "meshrig-geometry", skin = "meshrig-skin";
@@ -117,30 +155,24 @@ std::string write_collada(const Mesh& mesh, const Skeleton& skeleton, const Skin
   std::string buf, positions, normals, tri_p, weights_list, vcount, v;
   int nw = 0;
   std::exception_ptr failure[2];
-  std::thread geometry_lists([&] {
-    try {
-      rig_export::TextBuffer t(static_cast<std::size_t>(n) * 3 * 11);
-      for (Eigen::Index i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) t.item(static_cast<float>(mesh.input_V(i, c)));
-      positions = t.take(true);
-      const Eigen::MatrixXd N = rig_export::input_normals(mesh);
-      rig_export::TextBuffer tn(static_cast<std::size_t>(n) * 3 * 11);
-      for (Eigen::Index i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) tn.item(static_cast<float>(N(i, c)));
-      normals = tn.take(true);
-    } catch (...) { failure[0] = std::current_exception(); }
-  });
-  std::thread triangle_list([&] {
-    try {
-      rig_export::TextBuffer t(static_cast<std::size_t>(nf) * 6 * 7);
-      for (Eigen::Index f = 0; f < nf; ++f)
-        for (int c = 0; c < 3; ++c) {
-          t.item(mesh.input_F(f, c));
-          t.item(mesh.input_F(f, c));
-        }
-      tri_p = t.take(true);
-    } catch (...) { failure[1] = std::current_exception(); }
-  });
+  std::thread geometry_lists, triangle_list;
+  if (geometry) {
+    positions = std::move(geometry->positions);
+    normals = std::move(geometry->normals_text);
+    tri_p = std::move(geometry->triangles);
+  } else {
+    geometry_lists = std::thread([&] {
+      try {
+        positions = rig_export::collada_positions(mesh);
+        normals = rig_export::collada_normals(rig_export::input_normals(mesh));
+      } catch (...) { failure[0] = std::current_exception(); }
+    });
+    triangle_list = std::thread([&] {
+      try {
+        tri_p = rig_export::collada_triangles(mesh);
+      } catch (...) { failure[1] = std::current_exception(); }
+    });
+  }
   {
     // Sized for the usual forms (a list grows if longer).
     const std::size_t influences = static_cast<std::size_t>(n) * static_cast<std::size_t>(w.values.cols());
@@ -160,8 +192,8 @@ std::string write_collada(const Mesh& mesh, const Skeleton& skeleton, const Skin
     v = tv.take(true);
     vcount = tc.take(true);
   }
-  geometry_lists.join();
-  triangle_list.join();
+  if (geometry_lists.joinable()) geometry_lists.join();
+  if (triangle_list.joinable()) triangle_list.join();
   for (const auto& f : failure)
     if (f) std::rethrow_exception(f);
 
