@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cmath>
 
+#include "core/fill_holes.h"
+
 namespace meshrig::api {
 
 using nlohmann::json;
@@ -103,6 +105,15 @@ JobOptions parse_options(const json& j, const JobOptions& base) {
       double d = v.get<double>();
       if (!(d >= 0 && d <= 1)) bad("options.detail must be in [0, 1], got " + v.dump());
       o.detail = d;
+    } else if (k == "fill_holes") {
+      // true: the default limit; false: off; else the limit in boundary edges.
+      if (v.is_boolean())
+        o.fill_holes = v.get<bool>() ? FillHolesOptions{}.max_hole_edges : 0;
+      else
+        o.fill_holes = int_field(v, "fill_holes", 0, kMaxHoleEdges);
+      if (o.fill_holes > 0 && o.fill_holes < 3)
+        bad("options.fill_holes must be 0 (off), true, or a hole size limit in [3, " +
+            std::to_string(kMaxHoleEdges) + "], got " + v.dump());
     } else if (k == "up_axis") {
       std::string a = v.is_string() ? v.get<std::string>() : "";
       std::transform(a.begin(), a.end(), a.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -122,7 +133,8 @@ JobOptions parse_options(const json& j, const JobOptions& base) {
       for (const auto& s : all_outputs())
         if (std::find(want.begin(), want.end(), s) != want.end()) o.outputs.push_back(s);
     } else {
-      bad("unknown option \"" + k + "\" (max_influences, detail, max_joints, up_axis, outputs)");
+      bad("unknown option \"" + k +
+          "\" (max_influences, detail, max_joints, fill_holes, up_axis, outputs)");
     }
   }
   return o;
@@ -136,8 +148,8 @@ JobOptions parse_options(const std::string& text, const JobOptions& base) {
 
 json options_json(const JobOptions& o) {
   return json{{"max_influences", o.max_influences}, {"detail", o.detail},
-              {"max_joints", o.max_joints},         {"up_axis", o.up_axis},
-              {"outputs", o.outputs}};
+              {"max_joints", o.max_joints},         {"fill_holes", o.fill_holes},
+              {"up_axis", o.up_axis},               {"outputs", o.outputs}};
 }
 
 std::string normalize_format(const std::string& s) {

@@ -48,6 +48,7 @@ paths:
         - {name: max_influences, in: query, schema: {type: integer, minimum: 1, maximum: 8}}
         - {name: detail, in: query, schema: {type: number, minimum: 0, maximum: 1}}
         - {name: max_joints, in: query, schema: {type: integer, minimum: 0, maximum: 1000}}
+        - {name: fill_holes, in: query, description: "fill holes of at most N boundary edges first (true: 200; 0 or false: off)", schema: {oneOf: [{type: integer, minimum: 0, maximum: 2000}, {type: boolean}]}}
         - {name: up_axis, in: query, schema: {type: string, enum: [y, z]}}
         - {name: outputs, in: query, description: comma-separated output names, schema: {type: string, example: "skeleton.json,rig.glb"}}
       requestBody:
@@ -338,6 +339,15 @@ components:
         max_influences: {type: integer, minimum: 1, maximum: 8, default: 4, description: joints per vertex}
         detail: {type: number, minimum: 0, maximum: 1, default: 0.5, description: fewer (0) to more (1) joints}
         max_joints: {type: integer, minimum: 0, maximum: 1000, default: 0, description: 0 = no cap}
+        fill_holes:
+          oneOf: [{type: integer, minimum: 0, maximum: 2000}, {type: boolean}]
+          default: 0
+          description: |
+            0 (or false): an open mesh fails with open_mesh. N (3..2000): holes of at most N
+            boundary edges are closed before the extraction (true: 200); larger ones stay
+            open and the job fails with open_mesh. The result files keep the mesh as
+            uploaded; skeleton.json's `mesh` then tells `holes_filled` and
+            `hole_edges_filled`. Jobs echo the number.
         up_axis: {type: string, enum: [y, z], default: y, description: COLLADA up axis}
         outputs:
           type: array

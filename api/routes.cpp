@@ -329,10 +329,11 @@ HttpResponse Router::create_job(HttpRequest& q) {
   if (!options_text.empty()) nj.options = parse_options(options_text);
   // Options may also come as query parameters (raw uploads).
   json qopts = json::object();
-  for (const char* k : {"max_influences", "detail", "max_joints"}) {
+  for (const char* k : {"max_influences", "detail", "max_joints", "fill_holes"}) {
     if (auto v = q.param(k)) {
       json parsed = json::parse(*v, nullptr, false);
-      if (parsed.is_discarded() || !parsed.is_number())
+      if (parsed.is_discarded() ||
+          !(parsed.is_number() || (parsed.is_boolean() && std::string(k) == "fill_holes")))
         throw Error(ErrorCode::invalid_options, std::string("options.") + k + " must be a number");
       qopts[k] = parsed;
     }

@@ -521,6 +521,8 @@ FillHolesReport fill_holes(Mesh& mesh, const FillHolesOptions& options) {
   FillHolesReport r = fill_holes(mesh.V, mesh.F, V, F, options);
   mesh.V = std::move(V);
   mesh.F = std::move(F);
+  mesh.holes_filled += r.holes_filled;
+  mesh.hole_edges_filled += r.edges_filled;
   return r;
 }
 

@@ -63,8 +63,9 @@ void validate(const FillHolesOptions& options);
 FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& FV,
                            Eigen::MatrixXi& FF, const FillHolesOptions& options = {});
 
-// Fills the holes of mesh.V / mesh.F in place. input_V, input_F and input_to_welded stay
-// as they are: the new vertices belong to no input vertex, the new faces to no input face.
+// Fills the holes of mesh.V / mesh.F in place and adds the counts to mesh.holes_filled and
+// mesh.hole_edges_filled. input_V, input_F and input_to_welded stay as they are: the new
+// vertices belong to no input vertex, the new faces to no input face.
 FillHolesReport fill_holes(Mesh& mesh, const FillHolesOptions& options = {});
 
 }  // namespace meshrig

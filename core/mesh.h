@@ -1,6 +1,7 @@
 // meshrig's own mesh type: what intake hands to every later stage.
 #pragma once
 #include <Eigen/Core>
+#include <cstddef>
 
 namespace meshrig {
 
@@ -18,6 +19,8 @@ struct Mesh {
   Eigen::MatrixXi F;
   // #input_V: welded index of each input vertex, or -1 if it is unreferenced.
   Eigen::VectorXi input_to_welded;
+  // What hole filling (core/fill_holes.h) closed: holes and their boundary edges.
+  std::size_t holes_filled = 0, hole_edges_filled = 0;
 };
 
 }  // namespace meshrig

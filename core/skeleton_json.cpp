@@ -37,6 +37,9 @@ void append_string(std::string& out, const std::string& s) {
 std::string write_skeleton_json(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights* weights) {
   std::string out = "{\"version\": 1,\n \"mesh\": {\"vertices\": ";
   out += std::to_string(mesh.input_V.rows()) + ", \"faces\": " + std::to_string(mesh.input_F.rows());
+  if (mesh.holes_filled > 0)  // only after hole filling, so other files keep their bytes
+    out += ", \"holes_filled\": " + std::to_string(mesh.holes_filled) +
+           ", \"hole_edges_filled\": " + std::to_string(mesh.hole_edges_filled);
   out += "},\n \"joints\": [";
   for (size_t j = 0; j < skeleton.joints.size(); ++j) {
     const Joint& J = skeleton.joints[j];

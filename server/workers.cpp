@@ -323,6 +323,7 @@ void WorkerPool::run(const std::string& id, bool claimed) {
       ro.format = job.format.empty() ? MeshFormat::automatic : parse_format(job.format);
       ro.max_bytes = options_.max_upload_bytes;
       ro.max_vertices = options_.max_vertices;
+      ro.fill_holes = job.options.fill_holes;
       IntakeReport report;
       mesh = read_mesh_buffer(bytes, job.name, ro, &report);
       progress.report("intake", 0.7);

@@ -396,5 +396,7 @@ TEST(FillHolesCli, RigNeedsTheOptionForAnOpenMesh) {
   const nlohmann::json sk =
       nlohmann::json::parse(test::read_file(dir.path() / "mannequin-devil.skeleton.json"));
   EXPECT_EQ(sk["mesh"]["vertices"], 12977);
+  EXPECT_EQ(sk["mesh"]["holes_filled"], 1);
+  EXPECT_EQ(sk["mesh"]["hole_edges_filled"], 64);
   EXPECT_GE(sk["joints"].size(), 2u);
 }

@@ -244,6 +244,39 @@ TEST(Service, MeshThePipelineCannotTakeFailsWith422Code) {
   EXPECT_EQ(gj["error"]["status"], 422) << gj.dump() << s.log();
 }
 
+// Hole filling is opt-in per job: pig.off (7 holes) fails with open_mesh, and the message
+// names the option; with fill_holes it rigs and skeleton.json tells what was filled.
+TEST(Service, FillHolesOptionRigsAnOpenMesh) {
+  TempDir tmp;
+  Server s(tmp.path() / "data");
+  auto c = s.client();
+  const std::string pig = read_file(mesh_path("hard/pig.off"));
+  json j = wait_job(c, body_json(upload(c, pig, "?name=pig.off"))["id"], terminal);
+  EXPECT_EQ(j["state"], "failed");
+  EXPECT_EQ(j["error"]["code"], "open_mesh");
+  EXPECT_NE(j["error"]["message"].get<std::string>().find("fill_holes"), std::string::npos) << j.dump();
+
+  auto r = upload(c, pig, "?name=pig.off&fill_holes=true");
+  ASSERT_EQ(r->status, 202) << r->body;
+  EXPECT_EQ(body_json(r)["options"]["fill_holes"], 200);
+  j = wait_job(c, body_json(r)["id"], terminal);
+  ASSERT_EQ(j["state"], "succeeded") << j.dump();
+  auto sk = c.Get(("/api/v1/jobs/" + j["id"].get<std::string>() + "/skeleton.json").c_str());
+  ASSERT_EQ(sk->status, 200);
+  const json doc = json::parse(sk->body);
+  EXPECT_EQ(doc["mesh"]["vertices"], 468);  // the mesh as uploaded
+  EXPECT_EQ(doc["mesh"]["holes_filled"], 7);
+  EXPECT_EQ(doc["mesh"]["hole_edges_filled"], 55);
+
+  // A limit below pig's largest hole leaves it open; a limit under 3 is refused.
+  j = wait_job(c, body_json(upload_multipart(c, pig, "pig.off", R"({"fill_holes": 8})"))["id"], terminal);
+  EXPECT_EQ(j["error"]["code"], "open_mesh");
+  EXPECT_NE(j["error"]["message"].get<std::string>().find("left after filling"), std::string::npos);
+  r = upload_multipart(c, pig, "pig.off", R"({"fill_holes": 2})");
+  EXPECT_EQ(r->status, 400);
+  EXPECT_EQ(error_code(r), "invalid_options");
+}
+
 TEST(Service, NotFinishedIs409AndQueueFullIs429) {
   TempDir tmp;
   Server s(tmp.path() / "data", {"--workers", "1", "--queue-capacity", "1", "--job-delay-ms", "3000"});
