@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -346,45 +348,147 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   s = grown;
 }
 
+namespace {
+
+// The input surface as seen from a point: its nearest vertex (uniform grid) and that
+// vertex's area-weighted normal; depth > 0 below the surface.
+class InputSurface {
+ public:
+  InputSurface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : V_(V) {
+    lo_ = V.colwise().minCoeff().transpose();
+    Eigen::Vector3d ext = V.colwise().maxCoeff().transpose() - lo_;
+    cell_ = std::max(ext.maxCoeff() / std::max(1.0, std::cbrt(double(V.rows()) / 4.0)), 1e-12);
+    for (int a = 0; a < 3; ++a) dim_[a] = std::max(1, int(ext[a] / cell_) + 1);
+    std::vector<int> count(size_t(dim_[0]) * dim_[1] * dim_[2] + 1, 0);
+    for (Eigen::Index v = 0; v < V.rows(); ++v) ++count[index(cell_of(V.row(v).transpose())) + 1];
+    for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+    start_ = count;
+    order_.resize(V.rows());
+    for (Eigen::Index v = 0; v < V.rows(); ++v) order_[count[index(cell_of(V.row(v).transpose()))]++] = int(v);
+    N_ = Eigen::MatrixXd::Zero(V.rows(), 3);
+    for (int f = 0; f < F.rows(); ++f) {
+      Eigen::Vector3d x = V.row(F(f, 0)), y = V.row(F(f, 1)), z = V.row(F(f, 2));
+      Eigen::RowVector3d n = (y - x).cross(z - x).transpose();
+      for (int c = 0; c < 3; ++c) N_.row(F(f, c)) += n;
+    }
+  }
+  // Signed depth of p below the surface at its nearest vertex; its normal in n.
+  double depth(const Eigen::Vector3d& p, Eigen::Vector3d& n) const {
+    const std::array<int, 3> c = cell_of(p);
+    int best = -1;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int r = 0;; ++r) {  // shells of cells until none can hold a nearer vertex
+      for (int x = c[0] - r; x <= c[0] + r; ++x)
+        for (int y = c[1] - r; y <= c[1] + r; ++y)
+          for (int z = c[2] - r; z <= c[2] + r; ++z) {
+            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
+            if (x < 0 || y < 0 || z < 0 || x >= dim_[0] || y >= dim_[1] || z >= dim_[2]) continue;
+            int i = index({x, y, z});
+            for (int k = start_[i]; k < start_[i + 1]; ++k) {
+              double d = (V_.row(order_[k]).transpose() - p).squaredNorm();
+              if (d < bd || (d == bd && order_[k] < best)) bd = d, best = order_[k];
+            }
+          }
+      if (best >= 0 && std::sqrt(bd) <= r * cell_) break;
+      if (r > dim_[0] + dim_[1] + dim_[2]) break;
+    }
+    n = N_.row(best).transpose();
+    if (n.norm() > 0) n.normalize();
+    return (V_.row(best).transpose() - p).dot(n);
+  }
+
+ private:
+  std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
+    std::array<int, 3> c;
+    for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor((p[a] - lo_[a]) / cell_)), 0, dim_[a] - 1);
+    return c;
+  }
+  int index(const std::array<int, 3>& c) const { return (c[0] * dim_[1] + c[1]) * dim_[2] + c[2]; }
+  const Eigen::MatrixXd& V_;
+  Eigen::MatrixXd N_;
+  Eigen::Vector3d lo_;
+  double cell_ = 1;
+  std::array<int, 3> dim_{1, 1, 1};
+  std::vector<int> start_, order_;
+};
+
+// Samples of bone a -> b below `min_depth`; the shallowest of them in worst.
+int shallow_samples(const InputSurface& S, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int samples,
+                    double min_depth, Eigen::Vector3d* worst, Eigen::Vector3d* worst_normal, double* worst_depth) {
+  int out = 0;
+  double low = std::numeric_limits<double>::infinity();
+  for (int k = 1; k < samples; ++k) {
+    Eigen::Vector3d q = a + (b - a) * (double(k) / samples), n;
+    double d = S.depth(q, n);
+    if (d >= min_depth) continue;
+    ++out;
+    if (d < low) {
+      low = d;
+      if (worst) *worst = q, *worst_normal = n, *worst_depth = d;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
-                      Skeleton& s, double margin) {
+                      Eigen::VectorXi& vertex_joint, Skeleton& s, const FitOptions& opt) {
   const int nj = int(s.joints.size());
   if (nj == 0 || V.rows() == 0) return 0;
-  const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(), m = margin * diag;
-  std::vector<int> near(nj, 0);
-  std::vector<double> best(nj, std::numeric_limits<double>::infinity());
-  for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    const Eigen::Vector3d p = V.row(v).transpose();
-    for (int j = 0; j < nj; ++j) {
-      double d = (p - s.joints[j].position).squaredNorm();
-      if (d < best[j]) best[j] = d, near[j] = int(v);
-    }
-  }
-  // Normals of those vertices only: one pass over the faces.
-  std::vector<int> slot(V.rows(), -1);
-  for (int j = 0; j < nj; ++j) slot[near[j]] = j;
-  std::vector<Eigen::Vector3d> N(nj, Eigen::Vector3d::Zero());
-  for (int f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      int j = slot[F(f, c)];
-      if (j < 0) continue;
-      Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), d = V.row(F(f, 2));
-      N[j] += (b - a).cross(d - a);  // area weighted, outward
-    }
+  const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  const double m = opt.input_margin * diag;
+  const InputSurface S(V, F);
   int moved = 0;
-  for (int j = 0; j < nj; ++j) {
-    const int v = near[j];
-    Eigen::Vector3d n = N[slot[v]];
-    if (!(n.norm() > 0)) continue;
-    n.normalize();
-    const Eigen::Vector3d o = V.row(v).transpose(), p = s.joints[j].position;
-    const double depth = (o - p).dot(n);  // > 0: inside, below the surface at o
-    if (depth >= m) continue;
-    const Eigen::Vector3d q = p + (m - depth) * (-n);
+  for (auto& J : s.joints) {
+    Eigen::Vector3d n;
+    const double depth = S.depth(J.position, n);
+    if (depth >= m || !(n.norm() > 0)) continue;
+    const Eigen::Vector3d q = J.position - (m - depth) * n;
     if (!is_inside(inside, q)) continue;
-    s.joints[j].position = q;
+    J.position = q;
     ++moved;
   }
+  // Bones that leave the input get a joint at their shallowest sample, pushed in to the
+  // margin, when that reduces the outside samples (as split_bone does on the proxy).
+  Work k;
+  for (const auto& J : s.joints) k.pos.push_back(J.position), k.parent.push_back(J.parent);
+  std::function<void(int, int)> split = [&](int child, int depth) {
+    if (depth <= 0 || (opt.max_joints > 0 && int(k.pos.size()) >= opt.max_joints)) return;
+    const int par = k.parent[child];
+    Eigen::Vector3d worst, wn;
+    double wd = 0;
+    int out = shallow_samples(S, k.pos[par], k.pos[child], opt.bone_samples, 0.0, &worst, &wn, &wd);
+    // Only bones just outside: what the proxy's fit missed, not a cut across a gap (the
+    // nearest vertex may then lie on another part).
+    if (out == 0 || !(wn.norm() > 0) || wd < -opt.margin * diag) return;
+    const Eigen::Vector3d q = worst - (m - wd) * wn;
+    const double min_bone = opt.min_bone * diag;
+    if (!is_inside(inside, q) || (q - k.pos[par]).norm() < min_bone || (q - k.pos[child]).norm() < min_bone)
+      return;
+    int after = shallow_samples(S, k.pos[par], q, opt.bone_samples, 0.0, nullptr, nullptr, nullptr) +
+                shallow_samples(S, q, k.pos[child], opt.bone_samples, 0.0, nullptr, nullptr, nullptr);
+    if (after >= 2 * out) return;
+    int id = int(k.pos.size());
+    k.pos.push_back(q);
+    k.parent.push_back(par);
+    k.parent[child] = id;
+    ++moved;
+    split(id, depth - 1);
+    split(child, depth - 1);
+  };
+  for (int j = 0; j < nj; ++j)
+    if (k.parent[j] >= 0) split(j, opt.max_split_depth);
+  if (int(k.pos.size()) == nj) {
+    for (int j = 0; j < nj; ++j) s.joints[j].position = k.pos[j];
+    return moved;
+  }
+  Skeleton grown;
+  for (size_t j = 0; j < k.pos.size(); ++j) grown.joints.push_back(Joint{"", k.parent[j], k.pos[j]});
+  std::vector<int> new_index = order_and_name(grown);
+  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v)
+    if (vertex_joint[v] >= 0) vertex_joint[v] = new_index[vertex_joint[v]];
+  s = grown;
   return moved;
 }
 

@@ -35,6 +35,8 @@ struct FitOptions {
   // A joint closer than this (diagonals) to its parent is merged into it (joints moved to
   // the same cross-section middle would give zero-length bones, which rigs cannot orient).
   double min_bone = 0.001;
+  // keep_inside_input: the depth (diagonals) joints are moved to below the input surface.
+  double input_margin = 0.002;
 };
 
 // @param[in]     V  #V by 3 mesh positions (the coordinates of the skeleton)
@@ -47,15 +49,20 @@ struct FitOptions {
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
                  Eigen::VectorXi& vertex_joint, Skeleton& skeleton, const FitOptions& options = {});
 
-// The fit runs on the decimated proxy; this checks the joints against the input surface.
-// A joint that the input vertex nearest to it sees outside, or closer than `margin`
-// (diagonals), moves inwards along that vertex's normal to `margin` depth, if the proxy's
-// winding number `inside` still holds it there. O(#joints x #V + #F).
+// The fit runs on the decimated proxy; this checks the skeleton against the input surface
+// (the input vertex nearest to a point and that vertex's normal, through a uniform grid).
+// A joint outside the input, or closer to it than input_margin, moves inwards along that
+// normal to input_margin depth; a bone whose samples leave the input by less than `margin`
+// gets a joint at its shallowest sample, moved in likewise, when that reduces the samples
+// outside and leaves no bone shorter than min_bone (up to
+// max_split_depth levels, never beyond max_joints). Moves are kept only where the proxy's
+// winding number `inside` still holds the point. O(#V + #F + samples).
 // @param[in]     V  #V by 3 input positions (the coordinates of the skeleton)
 // @param[in]     F  #F by 3 triangles, outward oriented
-// @return the number of joints moved
+// @param[in,out] vertex_joint  renumbered when joints are added
+// @return the number of joints moved or added
 int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
-                      Skeleton& skeleton, double margin = 0.002);
+                      Eigen::VectorXi& vertex_joint, Skeleton& skeleton, const FitOptions& options = {});
 
 // Orders the joints parents first (branches from the root outwards, the longer subtree
 // first) and names them "root", "limb_<b>_<k>", "limb_<b>_end".

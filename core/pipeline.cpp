@@ -95,7 +95,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   FitOptions fopt;
   fopt.max_joints = options.max_joints;
   fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt);
-  if (PV.rows() < V.rows()) keep_inside_input(V, mesh.F, inside, result.skeleton);
+  if (PV.rows() < V.rows()) keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);
 
   for (auto& j : result.skeleton.joints) j.position = j.position * diag + centre.transpose();
   result.vertex_joint.resize(mesh.input_to_welded.size());

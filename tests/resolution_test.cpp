@@ -86,14 +86,11 @@ TEST(Resolution, Man280kOneTreeWithLeavesAtTheNamedExtremities) {
   expect_quality_after_subdivision("man.off", 2, {true, false, true});
 }
 
-// DISABLED: measured failure (13:05): the joints are inside now (one, limb_2_6 in the right
-// hand's fingers, was 0.0004 diagonals outside: the fit keeps joints 0.005 diagonals inside the
-// 3000-vertex proxy, whose curled fingers deviate from the full surface by more; the final
-// check on the input surface, keep_inside_input, moves it in), but 12 of 475 bone samples
-// (2.5%, bound 2%) are outside, all on the two finger bones next to it (limb_2_5 -> limb_2_6 ->
-// limb_2_end, 0.029 and 0.015 diagonals long, 6 samples each). Fit margins of 0.0075/0.01
-// diagonals leave the same 12.
-TEST(Resolution, DISABLED_Man280kJointsInsideTheMesh) {
+// This failed: the fit keeps joints 0.005 diagonals inside the 3000-vertex proxy, whose
+// curled fingers deviate from the full surface by more, so one finger joint was 0.0004
+// diagonals outside and 12 of 475 samples of the two finger bones next to it left the mesh.
+// keep_inside_input now checks the skeleton against the input surface (4 of 532 outside).
+TEST(Resolution, Man280kJointsInsideTheMesh) {
   expect_quality_after_subdivision("man.off", 2, {false, true, false});
 }
 

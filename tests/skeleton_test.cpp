@@ -142,13 +142,17 @@ TEST(Fit, KeepInsideInputMovesOnlyJointsAtTheSurface) {
   Eigen::Vector3d top = V.row(0).transpose();
   s.joints.push_back({"out", 0, top + 0.001 * diag * top.normalized()});
   EXPECT_LE(std::abs(wn(s.joints[1].position)), 0.5);
-  EXPECT_EQ(keep_inside_input(V, F, wn, s, 0.002), 1);
+  Eigen::VectorXi vj = Eigen::VectorXi::Zero(V.rows());
+  FitOptions o;
+  o.input_margin = 0.002;
+  EXPECT_EQ(keep_inside_input(V, F, wn, vj, s, o), 1);
   EXPECT_EQ(s.joints[0].position, Eigen::Vector3d::Zero());
   EXPECT_GT(std::abs(wn(s.joints[1].position)), 0.5);
   const double depth = top.norm() - s.joints[1].position.norm();
   EXPECT_GT(depth, 0.0015 * diag);
   EXPECT_LT(depth, 0.01 * diag);
-  EXPECT_EQ(keep_inside_input(V, F, wn, s, 0.001), 0);  // deeper than that margin: stays
+  o.input_margin = 0.001;
+  EXPECT_EQ(keep_inside_input(V, F, wn, vj, s, o), 0);  // deeper than that margin: stays
 }
 
 TEST(Contraction, ShrinksAreaAndVolume) {
