@@ -147,7 +147,7 @@ void require_riggable(const Diagnostics& d) {
         limit == 0 ? "; fill holes with --fill-holes[=N] (API option fill_holes)"
                    : "; holes of more than " + std::to_string(limit) +
                          " edges stay open (raise --fill-holes=N / fill_holes), and so do holes "
-                         "that touch another at a vertex";
+                         "whose faces around them are not consistently oriented";
     throw Error(ErrorCode::open_mesh, "mesh has " + n(d.boundary_loops, "hole", "holes") + " (" +
                                           n(d.boundary_edges, "boundary edge", "boundary edges") +
                                           also + ")" + (limit ? " left after filling" : "") +

@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -350,49 +352,142 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
       std::sort(nb.list.begin() + nb.start[v], nb.list.begin() + nb.start[v + 1]);
   }
 
-  // Boundary pieces (connected boundary edges), named by their smallest vertex.
-  UnionFind uf(static_cast<std::size_t>(nv));
-  std::vector<int> out_count(nv, 0), in_count(nv, 0), out_half(nv, -1);
-  for (std::size_t h = 0; h < halves.size(); ++h) {
-    uf.unite(halves[h].from, halves[h].to);
-    ++out_count[halves[h].from];
-    ++in_count[halves[h].to];
-    out_half[halves[h].from] = static_cast<int>(h);
-  }
-  std::map<int, std::vector<int>> pieces;  // root -> its half-edges
-  for (std::size_t h = 0; h < halves.size(); ++h)
-    pieces[uf.find(halves[h].from)].push_back(static_cast<int>(h));
-
   auto position = [&](int v) { return Vec3(V(v, 0), V(v, 1), V(v, 2)); };
   auto face_normal = [&](int f) {
     return unit_normal(position(F(f, 0)), position(F(f, 1)), position(F(f, 2)));
   };
+  const auto key = [nv](int a, int b) {
+    return static_cast<std::uint64_t>(a) * static_cast<std::uint64_t>(nv) +
+           static_cast<std::uint64_t>(b);
+  };
 
+  // Boundary pieces (connected boundary edges), named by their smallest vertex.
+  UnionFind uf(static_cast<std::size_t>(nv));
+  std::vector<int> out_count(nv, 0), out_half(nv, -1);
+  std::vector<std::pair<std::uint64_t, int>> half_of;  // (from, to) -> hole half-edge
+  for (std::size_t h = 0; h < halves.size(); ++h) {
+    uf.unite(halves[h].from, halves[h].to);
+    ++out_count[halves[h].from];
+    out_half[halves[h].from] = static_cast<int>(h);
+    half_of.emplace_back(key(halves[h].from, halves[h].to), static_cast<int>(h));
+  }
+  std::sort(half_of.begin(), half_of.end());
+  // Every face side as a directed edge -> its face, for turning around a vertex.
+  std::vector<std::pair<std::uint64_t, int>> face_of;
+  if (!halves.empty())
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) face_of.emplace_back(key(F(f, k), F(f, (k + 1) % 3)), f);
+  std::sort(face_of.begin(), face_of.end());
+  auto find_unique = [](const std::vector<std::pair<std::uint64_t, int>>& v, std::uint64_t k) {
+    auto it = std::lower_bound(v.begin(), v.end(), std::make_pair(k, INT32_MIN));
+    if (it == v.end() || it->first != k) return -1;
+    if (it + 1 != v.end() && (it + 1)->first == k) return -2;  // repeated: inconsistent
+    return it->second;
+  };
+  // The hole half-edge after h = (u -> v): the one out of v; where holes touch at v, one
+  // that bounds the same gap between v's fans of faces as h. Turning around v through the
+  // faces from h's face reaches the far end of h's own fan, whose hole half-edge bounds
+  // another gap; so the next is one of the others, the one making the smallest angle with
+  // v -> u (the only one when two holes touch). -1 if the faces at v are not consistently
+  // oriented fans.
+  auto next_half = [&](int h) {
+    const int u = halves[h].from, v = halves[h].to;
+    if (out_count[v] == 1) return out_half[v];
+    int f = halves[h].face, same = -1;
+    const int steps = nb.start[v + 1] - nb.start[v] + 2;
+    for (int s = 0; s < steps && same < 0; ++s) {
+      int k = 0;
+      while (k < 3 && F(f, k) != v) ++k;
+      if (k == 3) return -1;
+      const int w = F(f, (k + 2) % 3);  // f enters v from w
+      const int g = find_unique(face_of, key(v, w));
+      if (g == -2) return -1;
+      if (g == -1) {
+        same = find_unique(half_of, key(v, w));
+        if (same < 0) return -1;
+      }
+      f = g;
+    }
+    if (same < 0) return -1;
+    int best = -1;
+    double best_cos = -2;
+    const Vec3 back = (position(u) - position(v)).normalized();
+    auto it =
+        std::lower_bound(half_of.begin(), half_of.end(), std::make_pair(key(v, 0), INT32_MIN));
+    for (; it != half_of.end() && halves[it->second].from == v; ++it) {
+      if (it->second == same) continue;
+      const double c = back.dot((position(halves[it->second].to) - position(v)).normalized());
+      if (c > best_cos) best_cos = c, best = it->second;
+    }
+    return best;
+  };
+
+  // Holes: the loops of hole half-edges; a piece where a loop cannot be followed is one
+  // not_simple hole.
+  struct Hole {
+    HoleInfo info;
+    std::vector<int> loop;  // vertices, from the smallest
+    std::vector<Vec3> rim_normals;
+  };
+  std::map<int, std::vector<int>> pieces;  // root -> its half-edges
+  for (std::size_t h = 0; h < halves.size(); ++h)
+    pieces[uf.find(halves[h].from)].push_back(static_cast<int>(h));
+  std::vector<Hole> holes;
+  std::vector<char> seen(halves.size(), 0);
+  for (const auto& [root, hs] : pieces) {
+    std::vector<Hole> loops;
+    bool ok = true;
+    for (int h0 : hs) {
+      if (seen[h0]) continue;
+      Hole hole;
+      int h = h0;
+      do {
+        seen[h] = 1;
+        hole.loop.push_back(halves[h].from);
+        hole.rim_normals.push_back(face_normal(halves[h].face));
+        h = next_half(h);
+      } while (h >= 0 && !seen[h] && hole.loop.size() <= hs.size());
+      if (h != h0) {
+        ok = false;
+        break;
+      }
+      std::vector<int> sorted = hole.loop;
+      std::sort(sorted.begin(), sorted.end());
+      const auto first = std::min_element(hole.loop.begin(), hole.loop.end());
+      const auto shift = first - hole.loop.begin();
+      std::rotate(hole.loop.begin(), first, hole.loop.end());
+      std::rotate(hole.rim_normals.begin(), hole.rim_normals.begin() + shift,
+                  hole.rim_normals.end());
+      hole.info.edges = hole.loop.size();
+      hole.info.smallest_vertex = hole.loop[0];
+      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end() || sorted.size() < 3)
+        hole.info.outcome = HoleOutcome::not_simple;  // through one vertex twice
+      loops.push_back(std::move(hole));
+    }
+    if (!ok) {
+      Hole piece;
+      piece.info.edges = hs.size();
+      piece.info.smallest_vertex = root;
+      piece.info.outcome = HoleOutcome::not_simple;
+      loops.assign(1, std::move(piece));
+      for (int h : hs) seen[h] = 1;
+    }
+    std::stable_sort(loops.begin(), loops.end(), [](const Hole& a, const Hole& b) {
+      return a.info.smallest_vertex < b.info.smallest_vertex;
+    });
+    for (Hole& l : loops) holes.push_back(std::move(l));
+  }
+
+  std::set<std::pair<int, int>> added_edges;  // rim-to-rim edges of the patches so far
   std::vector<Vec3> new_vertices;
   std::vector<Tri> new_faces;
-  for (const auto& [root, hs] : pieces) {
-    HoleInfo info;
-    info.edges = hs.size();
-    info.smallest_vertex = root;
-    bool simple = true;
-    for (int h : hs)
-      for (int v : {halves[h].from, halves[h].to})
-        if (out_count[v] != 1 || in_count[v] != 1) simple = false;
-    std::vector<int> loop;
-    std::vector<Vec3> rim_normals;
-    if (simple) {
-      for (int v = root, steps = 0; steps <= static_cast<int>(hs.size()); ++steps) {
-        const Half& h = halves[out_half[v]];
-        loop.push_back(v);
-        rim_normals.push_back(face_normal(h.face));
-        v = h.to;
-        if (v == root) break;
-      }
-      simple = loop.size() == hs.size() && loop.size() >= 3;
-    }
-    if (!simple) {
-      info.outcome = HoleOutcome::not_simple;
-    } else if (static_cast<int>(hs.size()) > options.max_hole_edges) {
+  for (Hole& hole : holes) {
+    HoleInfo& info = hole.info;
+    const std::vector<int>& loop = hole.loop;
+    const std::vector<Vec3>& rim_normals = hole.rim_normals;
+    if (info.outcome == HoleOutcome::not_simple) {
+      // left open
+    } else if (static_cast<int>(info.edges) > options.max_hole_edges) {
       info.outcome = HoleOutcome::too_large;
     } else {
       const int n = static_cast<int>(loop.size());
@@ -405,7 +500,10 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
           scale[i] += (position(nb.list[k]) - P[i]).norm();
         if (deg > 0) scale[i] /= deg;
       }
-      auto has_rim_edge = [&](int i, int j) { return nb.has(loop[i], loop[j]); };
+      auto has_rim_edge = [&](int i, int j) {
+        const int a = loop[i], b = loop[j];
+        return a == b || nb.has(a, b) || added_edges.count({std::min(a, b), std::max(a, b)}) > 0;
+      };
       std::vector<Tri> tris = triangulate_loop(P, rim_normals, has_rim_edge);
       if (tris.empty()) {
         info.outcome = HoleOutcome::no_triangulation;
@@ -486,8 +584,13 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
         }
         for (int u = n; u < static_cast<int>(patch.positions().size()); ++u)
           new_vertices.push_back(patch.positions()[u]);
-        for (const Tri& t : patch.faces())
+        for (const Tri& t : patch.faces()) {
           new_faces.push_back({global(t[0]), global(t[1]), global(t[2])});
+          for (int k = 0; k < 3; ++k)
+            if (t[k] < n && t[(k + 1) % 3] < n)
+              added_edges.insert({std::min(loop[t[k]], loop[t[(k + 1) % 3]]),
+                                  std::max(loop[t[k]], loop[t[(k + 1) % 3]])});
+        }
         info.vertices_added = static_cast<std::size_t>(added);
         info.faces_added = patch.faces().size();
       }

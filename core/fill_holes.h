@@ -1,4 +1,4 @@
-// Hole filling after Liepa 2003 ("Filling holes in meshes"): every simple boundary loop
+// Hole filling after Liepa 2003 ("Filling holes in meshes"): every boundary loop
 // of at most max_hole_edges edges is triangulated (minimum largest dihedral angle, then
 // minimum area), refined to the edge density of its rim, and faired (uniform
 // bi-Laplacian). An opt-in repair: intake runs it only when asked (ReadOptions).
@@ -29,13 +29,14 @@ constexpr int kMaxHoleEdges = 2000;
 enum class HoleOutcome {
   filled,
   too_large,         // more boundary edges than max_hole_edges
-  not_simple,        // a boundary vertex on two holes (or with inconsistent orientation)
+  not_simple,        // not one loop: inconsistently oriented faces at it, or through a vertex twice
   no_triangulation,  // every triangulation would repeat an edge the mesh has already
 };
 const char* to_string(HoleOutcome outcome);
 
-// One boundary piece (a connected set of boundary edges: one hole, or holes touching at
-// a vertex) and what was done to it.
+// One hole and what was done to it: a loop of boundary edges. Holes touching at a vertex
+// are split there (into the loops bounding each gap between the vertex's fans of faces);
+// a boundary piece (connected boundary edges) that cannot be split is one not_simple hole.
 struct HoleInfo {
   std::size_t edges = 0;     // boundary edges
   int smallest_vertex = -1;  // its smallest vertex index
@@ -44,7 +45,7 @@ struct HoleInfo {
 };
 
 struct FillHolesReport {
-  std::vector<HoleInfo> holes;  // every boundary piece, by smallest vertex index
+  std::vector<HoleInfo> holes;  // every hole, by smallest vertex index
   std::size_t holes_filled = 0, edges_filled = 0;
   std::size_t holes_left = 0, edges_left = 0;  // not filled, for any reason
   std::size_t vertices_added = 0, faces_added = 0;

@@ -1,5 +1,6 @@
 // `meshrig info MESH`: reads a mesh and prints its intake diagnostics.
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "core/diagnostics_json.h"
@@ -68,6 +69,12 @@ int cmd_info(int argc, char** argv) {
   IntakeReport report;
   Mesh mesh = read_mesh_file(path, opt, &report);
   Diagnostics d = diagnose(mesh, report);
+  // An open mesh read without filling: what --fill-holes would do.
+  std::optional<FillHolesReport> would;
+  if (opt.fill_holes == 0 && d.boundary_edges > 0) {
+    Mesh copy = mesh;
+    would = fill_holes(copy);
+  }
   std::string verdict, code, message;
   bool riggable = true;
   try {
@@ -83,6 +90,12 @@ int cmd_info(int argc, char** argv) {
     j["file"] = path;
     j["riggable"] = riggable;
     if (!riggable) j["riggable_error"] = {{"code", code}, {"message", message}};
+    if (would)
+      j["fillable"] = {{"max_edges", FillHolesOptions{}.max_hole_edges},
+                       {"holes", would->holes_filled},
+                       {"edges", would->edges_filled},
+                       {"holes_left", would->holes_left},
+                       {"edges_left", would->edges_left}};
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
@@ -105,6 +118,10 @@ int cmd_info(int argc, char** argv) {
         "(%zu edges) left open (limit %d edges)\n",
         r.holes_filled, r.hole_edges_filled, r.fill_vertices_added, r.fill_faces_added,
         r.holes_left, r.hole_edges_left, r.fill_max_edges);
+  if (would)
+    std::printf("fillable:      %zu holes (%zu edges) with --fill-holes; %zu holes (%zu edges) would "
+                "stay open\n",
+                would->holes_filled, would->edges_filled, would->holes_left, would->edges_left);
   std::printf("non-manifold:  %zu edges, %zu vertices\n", d.non_manifold_edges,
               d.non_manifold_vertices);
   if (d.orientation_consistent)

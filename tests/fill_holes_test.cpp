@@ -216,14 +216,80 @@ TEST(FillHoles, FoldGivesAClosedMeshOrATypedError) {
   }
 }
 
-TEST(FillHoles, HolesTouchingAtAVertexAreLeftAndReported) {
+TEST(FillHoles, HolesTouchingAtAVertexAreSplitAndFilled) {
   // The octahedron without two faces that share only the top vertex: one boundary piece
-  // of 6 edges through that vertex twice.
+  // of 6 edges through that vertex twice, split there into two 3-edge holes.
   Eigen::MatrixXd V;
   Eigen::MatrixXi F8;
   test::octahedron(V, F8);
   Eigen::MatrixXi F(6, 3);
   F << F8.row(1), F8.row(3), F8.row(4), F8.row(5), F8.row(6), F8.row(7);
+  Mesh open;
+  open.V = V;
+  open.F = F;
+  EXPECT_EQ(diagnose(open).boundary_loops, 1u);  // diagnose counts the touching pair as one
+  Eigen::MatrixXd FV;
+  Eigen::MatrixXi FF;
+  const FillHolesReport r = fill_holes(V, F, FV, FF);
+  ASSERT_EQ(r.holes.size(), 2u);
+  for (const HoleInfo& h : r.holes) {
+    EXPECT_EQ(h.outcome, HoleOutcome::filled);
+    EXPECT_EQ(h.edges, 3u);
+    EXPECT_EQ(h.faces_added, 1u);
+  }
+  EXPECT_EQ(r.holes_filled, 2u);
+  EXPECT_EQ(r.edges_filled, 6u);
+  Mesh m;
+  m.V = FV;
+  m.F = FF;
+  const Diagnostics d = diagnose(m);
+  EXPECT_TRUE(d.closed_manifold());
+  EXPECT_TRUE(d.orientation_consistent);
+  EXPECT_EQ(d.genus, std::vector<int>{0});
+}
+
+// bull.off cut at x = the middle of its box: the cut's boundary touches itself at a vertex
+// (a 41-edge and a 3-edge hole), both filled, and the half is closed and manifold.
+TEST(FillHoles, CutBullTouchingHolesAreFilled) {
+  const Mesh bull = load("bull.off");
+  const double mid = 0.5 * (bull.V.col(0).minCoeff() + bull.V.col(0).maxCoeff());
+  std::vector<int> keep;
+  for (int f = 0; f < bull.F.rows(); ++f)
+    if (bull.V(bull.F(f, 0), 0) + bull.V(bull.F(f, 1), 0) + bull.V(bull.F(f, 2), 0) < 3 * mid)
+      keep.push_back(f);
+  Eigen::MatrixXi F(int(keep.size()), 3);
+  for (size_t i = 0; i < keep.size(); ++i) F.row(int(i)) = bull.F.row(keep[i]);
+  Mesh half;
+  half.V = bull.V;
+  half.F = F;
+  const Diagnostics before = diagnose(half);
+  EXPECT_EQ(before.boundary_loops, 1u);
+  EXPECT_EQ(before.boundary_edges, 44u);
+  Eigen::MatrixXd FV;
+  Eigen::MatrixXi FF;
+  const FillHolesReport r = fill_holes(half.V, half.F, FV, FF);
+  ASSERT_EQ(r.holes.size(), 2u);
+  EXPECT_EQ(r.holes_filled, 2u);
+  EXPECT_EQ(r.edges_filled, 44u);
+  Mesh m;
+  m.V = FV;
+  m.F = FF;
+  const Diagnostics d = diagnose(m);
+  EXPECT_EQ(d.boundary_edges, 0u);
+  EXPECT_EQ(d.non_manifold_edges, 0u);
+  EXPECT_EQ(d.non_manifold_vertices, 0u);
+  EXPECT_TRUE(d.orientation_consistent);
+  EXPECT_EQ(d.genus, std::vector<int>(d.components, 0));
+}
+
+TEST(FillHoles, InconsistentOrientationAtAHoleIsLeftAndReported) {
+  // The octahedron without two faces touching at the top vertex, and one face beside the
+  // holes turned over: the faces around that vertex are no consistently oriented fan.
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F8;
+  test::octahedron(V, F8);
+  Eigen::MatrixXi F(6, 3);
+  F << F8(1, 1), F8(1, 0), F8(1, 2), F8.row(3), F8.row(4), F8.row(5), F8.row(6), F8.row(7);
   Eigen::MatrixXd FV;
   Eigen::MatrixXi FF;
   const FillHolesReport r = fill_holes(V, F, FV, FF);
@@ -231,6 +297,7 @@ TEST(FillHoles, HolesTouchingAtAVertexAreLeftAndReported) {
   EXPECT_EQ(r.holes[0].outcome, HoleOutcome::not_simple);
   EXPECT_EQ(r.holes[0].edges, 6u);
   EXPECT_EQ(r.holes_left, 1u);
+  EXPECT_EQ(r.edges_left, 6u);
   EXPECT_EQ(FV, V);
   EXPECT_EQ(FF, F);
 }
@@ -367,6 +434,9 @@ TEST(FillHolesCli, InfoReportsTheFilling) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["fill_holes"]["max_edges"], 0);
+  EXPECT_EQ(j["fillable"]["holes"], 7);  // what --fill-holes would do
+  EXPECT_EQ(j["fillable"]["edges"], 55);
+  EXPECT_EQ(j["fillable"]["holes_left"], 0);
   EXPECT_EQ(j["riggable_error"]["code"], "open_mesh");
   EXPECT_NE(j["riggable_error"]["message"].get<std::string>().find("--fill-holes"),
             std::string::npos);
