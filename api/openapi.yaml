@@ -381,7 +381,7 @@ components:
         name: {type: string}
         format: {type: [string, 'null'], enum: [obj, off, ply, stl, null]}
         state: {$ref: '#/components/schemas/JobState'}
-        stage: {type: string, description: 'intake, decimation, contraction, surgery, refinement, joint_tree, weights, export, done'}
+        stage: {type: string, description: 'intake, fill_holes (with the fill_holes option), decimation, contraction, surgery, refinement, joint_tree, weights, export, done'}
         progress: {type: number, minimum: 0, maximum: 1}
         options: {$ref: '#/components/schemas/JobOptions'}
         created_at: {type: number, description: Unix seconds}

@@ -76,9 +76,10 @@ struct Neighbours {
 // (between its triangles and with the rim faces RN[k] across edge k -> k+1), then of
 // least area. An edge between two loop vertices that the mesh already has is not used.
 // Returns triangles of loop indices, or nothing when every triangulation needs such an edge.
-template <class HasEdge>
+// `tick` is called between rows of the table (it may throw to cancel).
+template <class HasEdge, class Tick>
 std::vector<Tri> triangulate_loop(const std::vector<Vec3>& P, const std::vector<Vec3>& RN,
-                                  HasEdge has_edge) {
+                                  HasEdge has_edge, Tick tick) {
   const int n = static_cast<int>(P.size());
   const double inf = std::numeric_limits<double>::infinity();
   const auto at = [n](int i, int j) { return static_cast<std::size_t>(i) * n + j; };
@@ -89,7 +90,8 @@ std::vector<Tri> triangulate_loop(const std::vector<Vec3>& P, const std::vector<
     bend_of[at(i, i + 1)] = 0;
     normal_of[at(i, i + 1)] = RN[i];
   }
-  for (int len = 2; len < n; ++len)
+  for (int len = 2; len < n; ++len) {
+    if (len % 16 == 0) tick();
     for (int i = 0, j = len; j < n; ++i, ++j) {
       if (len < n - 1 && has_edge(i, j)) continue;
       double best_bend = inf, best_area = inf;
@@ -117,6 +119,7 @@ std::vector<Tri> triangulate_loop(const std::vector<Vec3>& P, const std::vector<
       split[at(i, j)] = best;
       normal_of[at(i, j)] = best_normal;
     }
+  }
   std::vector<Tri> tris;
   if (bend_of[at(0, n - 1)] == inf) return tris;
   std::vector<std::pair<int, int>> todo{{0, n - 1}};
@@ -154,9 +157,10 @@ class Patch {
 
   // Splits every triangle whose centroid is far from its corners relative to the local
   // edge scale (Liepa's density test), then flips edges towards Delaunay; repeats.
-  template <class HasRimEdge>
-  void refine(double density, std::size_t max_vertices, HasRimEdge has_rim_edge) {
+  template <class HasRimEdge, class Tick>
+  void refine(double density, std::size_t max_vertices, HasRimEdge has_rim_edge, Tick tick) {
     for (int pass = 0; pass < 64; ++pass) {
+      tick();
       bool split_any = false;
       const int nf = static_cast<int>(faces_.size());
       for (int f = 0; f < nf && pos_.size() < max_vertices; ++f) {
@@ -308,8 +312,10 @@ class Patch {
 }  // namespace
 
 FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& FV,
-                           Eigen::MatrixXi& FF, const FillHolesOptions& options) {
+                           Eigen::MatrixXi& FF, const FillHolesOptions& options,
+                           const Progress& progress) {
   validate(options);
+  progress.report("fill_holes", 0.0);
   const int nv = static_cast<int>(V.rows());
   const int nf = static_cast<int>(F.rows());
   if (V.cols() != 3 || F.cols() != 3 || (nf > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= nv)))
@@ -481,7 +487,13 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
   std::set<std::pair<int, int>> added_edges;  // rim-to-rim edges of the patches so far
   std::vector<Vec3> new_vertices;
   std::vector<Tri> new_faces;
+  std::size_t total_edges = 0, done_edges = 0;
+  for (const Hole& hole : holes) total_edges += hole.info.edges;
   for (Hole& hole : holes) {
+    const double done = total_edges ? double(done_edges) / double(total_edges) : 1.0;
+    auto tick = [&] { progress.report("fill_holes", done); };
+    tick();
+    done_edges += hole.info.edges;
     HoleInfo& info = hole.info;
     const std::vector<int>& loop = hole.loop;
     const std::vector<Vec3>& rim_normals = hole.rim_normals;
@@ -504,13 +516,13 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
         const int a = loop[i], b = loop[j];
         return a == b || nb.has(a, b) || added_edges.count({std::min(a, b), std::max(a, b)}) > 0;
       };
-      std::vector<Tri> tris = triangulate_loop(P, rim_normals, has_rim_edge);
+      std::vector<Tri> tris = triangulate_loop(P, rim_normals, has_rim_edge, tick);
       if (tris.empty()) {
         info.outcome = HoleOutcome::no_triangulation;
       } else {
         Patch patch(P, scale, std::move(tris), rim_normals);
         if (options.density > 0)
-          patch.refine(options.density, 100 * static_cast<std::size_t>(n) * n, has_rim_edge);
+          patch.refine(options.density, 100 * static_cast<std::size_t>(n) * n, has_rim_edge, tick);
         const int base = nv + static_cast<int>(new_vertices.size());
         auto global = [&](int local) { return local < n ? loop[local] : base + local - n; };
         const int added = static_cast<int>(patch.positions().size()) - n;
@@ -559,6 +571,7 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
           Eigen::SparseMatrix<double> A(added, added);
           A.setFromTriplets(trip.begin(), trip.end());
           Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+          tick();
           lu.compute(A);
           if (lu.info() == Eigen::Success) {
             const Eigen::MatrixXd X = lu.solve(rhs);
@@ -607,6 +620,7 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
     report.holes.push_back(info);
   }
 
+  progress.report("fill_holes", 1.0);
   FV.resize(nv + static_cast<Eigen::Index>(new_vertices.size()), 3);
   FV.topRows(nv) = V;
   for (std::size_t i = 0; i < new_vertices.size(); ++i)
@@ -618,10 +632,10 @@ FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, E
   return report;
 }
 
-FillHolesReport fill_holes(Mesh& mesh, const FillHolesOptions& options) {
+FillHolesReport fill_holes(Mesh& mesh, const FillHolesOptions& options, const Progress& progress) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  FillHolesReport r = fill_holes(mesh.V, mesh.F, V, F, options);
+  FillHolesReport r = fill_holes(mesh.V, mesh.F, V, F, options, progress);
   mesh.V = std::move(V);
   mesh.F = std::move(F);
   mesh.holes_filled += r.holes_filled;

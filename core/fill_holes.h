@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/progress.h"
 
 namespace meshrig {
 
@@ -60,13 +61,16 @@ void validate(const FillHolesOptions& options);
 // @param[out] FV   #FV by 3: V, then the new vertices (FV.topRows(#V) == V)
 // @param[out] FF   #FF by 3: F, then the new triangles, oriented like the faces around
 //                  each hole (FF.topRows(#F) == F)
-// Returns per-hole outcomes. Deterministic. FV/FF may not alias V/F.
+// Returns per-hole outcomes. Deterministic. FV/FF may not alias V/F. Progress stage
+// "fill_holes" (the fraction of boundary edges done), also inside a large hole's steps.
 FillHolesReport fill_holes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& FV,
-                           Eigen::MatrixXi& FF, const FillHolesOptions& options = {});
+                           Eigen::MatrixXi& FF, const FillHolesOptions& options = {},
+                           const Progress& progress = {});
 
 // Fills the holes of mesh.V / mesh.F in place and adds the counts to mesh.holes_filled and
 // mesh.hole_edges_filled. input_V, input_F and input_to_welded stay as they are: the new
 // vertices belong to no input vertex, the new faces to no input face.
-FillHolesReport fill_holes(Mesh& mesh, const FillHolesOptions& options = {});
+FillHolesReport fill_holes(Mesh& mesh, const FillHolesOptions& options = {},
+                           const Progress& progress = {});
 
 }  // namespace meshrig

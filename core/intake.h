@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/progress.h"
 
 namespace meshrig {
 
@@ -73,6 +74,13 @@ struct Diagnostics {
     return boundary_edges == 0 && non_manifold_edges == 0 && non_manifold_vertices == 0;
   }
 };
+
+// What ReadOptions::fill_holes does after reading: fills the holes of at most max_edges
+// boundary edges (3..2000, core/fill_holes.h) and records the counts in report. For callers
+// that want progress and cancellation (stage "fill_holes"): read with fill_holes = 0, then
+// call this.
+void fill_mesh_holes(Mesh& mesh, int max_edges, IntakeReport& report,
+                     const Progress& progress = {});
 
 // Boundary loops are the connected pieces of the boundary edges (two holes that
 // touch at a vertex count as one).

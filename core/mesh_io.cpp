@@ -150,19 +150,21 @@ Mesh read_mesh_buffer(std::string_view bytes, const std::string& name, const Rea
       break;
   }
   Mesh mesh = intake::build_mesh(raw, o, r);
-  if (options.fill_holes != 0) {
-    FillHolesOptions fo;
-    fo.max_hole_edges = options.fill_holes;
-    const FillHolesReport fr = fill_holes(mesh, fo);
-    r.fill_max_edges = options.fill_holes;
-    r.holes_filled = fr.holes_filled;
-    r.hole_edges_filled = fr.edges_filled;
-    r.holes_left = fr.holes_left;
-    r.hole_edges_left = fr.edges_left;
-    r.fill_vertices_added = fr.vertices_added;
-    r.fill_faces_added = fr.faces_added;
-  }
+  if (options.fill_holes != 0) fill_mesh_holes(mesh, options.fill_holes, r);
   return mesh;
+}
+
+void fill_mesh_holes(Mesh& mesh, int max_edges, IntakeReport& r, const Progress& progress) {
+  FillHolesOptions fo;
+  fo.max_hole_edges = max_edges;
+  const FillHolesReport fr = fill_holes(mesh, fo, progress);
+  r.fill_max_edges = max_edges;
+  r.holes_filled = fr.holes_filled;
+  r.hole_edges_filled = fr.edges_filled;
+  r.holes_left = fr.holes_left;
+  r.hole_edges_left = fr.edges_left;
+  r.fill_vertices_added = fr.vertices_added;
+  r.fill_faces_added = fr.faces_added;
 }
 
 Mesh read_mesh_file(const std::string& path, const ReadOptions& options, IntakeReport* report) {

@@ -323,9 +323,9 @@ void WorkerPool::run(const std::string& id, bool claimed) {
       ro.format = job.format.empty() ? MeshFormat::automatic : parse_format(job.format);
       ro.max_bytes = options_.max_upload_bytes;
       ro.max_vertices = options_.max_vertices;
-      ro.fill_holes = job.options.fill_holes;
       IntakeReport report;
       mesh = read_mesh_buffer(bytes, job.name, ro, &report);
+      if (job.options.fill_holes != 0) fill_mesh_holes(mesh, job.options.fill_holes, report, progress);
       progress.report("intake", 0.7);
       require_riggable(diagnose(mesh, report));
     }

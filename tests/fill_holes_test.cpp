@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -469,4 +471,31 @@ TEST(FillHolesCli, RigNeedsTheOptionForAnOpenMesh) {
   EXPECT_EQ(sk["mesh"]["holes_filled"], 1);
   EXPECT_EQ(sk["mesh"]["hole_edges_filled"], 64);
   EXPECT_GE(sk["joints"].size(), 2u);
+}
+
+TEST(FillHoles, ReportsProgressAndCanBeCanceled) {
+  const Mesh open = load("hard/elephant-with-holes.off");
+  std::vector<double> seen;
+  Progress p;
+  p.fn = [&](std::string_view stage, double f) {
+    EXPECT_EQ(stage, "fill_holes");
+    seen.push_back(f);
+  };
+  Eigen::MatrixXd FV;
+  Eigen::MatrixXi FF;
+  fill_holes(open.V, open.F, FV, FF, {}, p);
+  ASSERT_GT(seen.size(), 106u);  // at least one per hole
+  EXPECT_EQ(seen.front(), 0.0);
+  EXPECT_EQ(seen.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+
+  std::atomic<bool> cancel{true};
+  Progress c;
+  c.cancel = &cancel;
+  try {
+    fill_holes(open.V, open.F, FV, FF, {}, c);
+    ADD_FAILURE() << "not canceled";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::canceled);
+  }
 }
