@@ -34,7 +34,7 @@ struct Payloads {
     std::size_t total = xml.size();
     for (const auto& l : lists) total += l.size();
     std::string out;
-    out.reserve(total);
+    rig_export::reserve_huge(out, total);
     std::size_t pos = 0;
     for (std::size_t k = 0; k < lists.size(); ++k) {
       const std::string marker = ">@meshrig-payload-" + std::to_string(k) + "@<";
@@ -84,14 +84,14 @@ namespace rig_export {
 
 std::string collada_positions(const Mesh& mesh) {
   const Eigen::Index n = mesh.input_V.rows();
-  TextBuffer t(static_cast<std::size_t>(n) * 3 * 11);
+  TextBuffer t(static_cast<std::size_t>(n) * 3 * 16);  // the longest float form: no regrowth
   for (Eigen::Index i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) t.item(static_cast<float>(mesh.input_V(i, c)));
   return t.take(true);
 }
 
 std::string collada_normals(const Eigen::MatrixXd& N) {
-  TextBuffer t(static_cast<std::size_t>(N.rows()) * 3 * 11);
+  TextBuffer t(static_cast<std::size_t>(N.rows()) * 3 * 16);
   for (Eigen::Index i = 0; i < N.rows(); ++i)
     for (int c = 0; c < 3; ++c) t.item(static_cast<float>(N(i, c)));
   return t.take(true);
@@ -99,7 +99,7 @@ std::string collada_normals(const Eigen::MatrixXd& N) {
 
 std::string collada_triangles(const Mesh& mesh) {
   const Eigen::Index nf = mesh.input_F.rows();
-  TextBuffer t(static_cast<std::size_t>(nf) * 6 * 7);
+  TextBuffer t(static_cast<std::size_t>(nf) * 6 * 8);
   for (Eigen::Index f = 0; f < nf; ++f)
     for (int c = 0; c < 3; ++c) {
       t.item(mesh.input_F(f, c));  // VERTEX and NORMAL index

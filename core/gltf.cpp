@@ -62,7 +62,7 @@ std::string rig_export::glb(const Mesh& mesh, const Skeleton& skeleton, const Sk
   Bin bin;
   {  // every buffer view below, each padded to 4 bytes: no regrowth of a big buffer
     const std::size_t sets = (static_cast<std::size_t>(w.values.cols()) + 3) / 4;
-    bin.bytes.reserve(n * 24 + sets * n * (J <= 256 ? 20 : 24) + nf * 12 + std::size_t(J) * 64 +
+    rig_export::reserve_huge(bin.bytes, n * 24 + sets * n * (J <= 256 ? 20 : 24) + nf * 12 + std::size_t(J) * 64 +
                       4 * (4 + 2 * sets));
   }
   json accessors = json::array();
@@ -173,7 +173,7 @@ std::string rig_export::glb(const Mesh& mesh, const Skeleton& skeleton, const Sk
   while (js.size() % 4) js.push_back(' ');
 
   std::string out;
-  out.reserve(12 + 8 + js.size() + 8 + bin.bytes.size());
+  rig_export::reserve_huge(out, 12 + 8 + js.size() + 8 + bin.bytes.size());
   put_u32(out, 0x46546C67u);  // "glTF"
   put_u32(out, 2);
   put_u32(out, static_cast<std::uint32_t>(12 + 8 + js.size() + 8 + bin.bytes.size()));

@@ -1,13 +1,29 @@
 #include "core/rig_export.h"
 
 #include <cctype>
+#include <cstdint>
 #include <cmath>
 #include <set>
 
 #include "core/error.h"
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 #include "core/weights.h"
 
 namespace meshrig::rig_export {
+
+void advise_huge_pages(void* p, std::size_t n) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
+  const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t lo = (a + huge - 1) & ~(huge - 1), hi = (a + n) & ~(huge - 1);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: errors ignored
+#else
+  (void)p;
+  (void)n;
+#endif
+}
 
 void check_mesh(const Mesh& mesh) {
   const auto bad = [](const std::string& m) { throw Error(ErrorCode::internal, "export: " + m); };

@@ -63,12 +63,27 @@ inline void append(std::string& s, int v) {
   s.append(buf, static_cast<std::size_t>(r.ptr - buf));  // (ptr, length): no _M_replace
   s.push_back(' ');
 }
+// Asks for transparent huge pages on the 2 MB-aligned part of [p, p + n) before it is first
+// touched (Linux; a no-op elsewhere): first-touch page faults of the big output buffers were
+// a third of the export time on this VM.
+void advise_huge_pages(void* p, std::size_t n);
+
+// Reserves room for n bytes in s (no copy when it has them), with huge pages advised.
+inline void reserve_huge(std::string& s, std::size_t n) {
+  if (s.capacity() >= n) return;
+  s.reserve(n);
+  advise_huge_pages(s.data(), s.capacity());
+}
+
 // Text written straight into a buffer kept at least 32 bytes ahead of its end: to_chars
 // formats each number in place (no per-number append call, which was a third of the JSON
 // writer's instructions). take() returns the text written.
 class TextBuffer {
  public:
-  explicit TextBuffer(std::size_t expected = 0) : buf_(expected + 64, '\0') {}
+  explicit TextBuffer(std::size_t expected = 0) {
+    reserve_huge(buf_, expected + 64);
+    buf_.resize(expected + 64);
+  }
   void put(char c) {
     room(1);
     buf_[n_++] = c;
@@ -119,7 +134,9 @@ class TextBuffer {
 
  private:
   void room(std::size_t k) {
-    if (buf_.size() - n_ < k + 32) buf_.resize(std::max(2 * buf_.size(), n_ + k + 64));
+    if (buf_.size() - n_ >= k + 32) return;
+    reserve_huge(buf_, std::max(2 * buf_.size(), n_ + k + 64));
+    buf_.resize(buf_.capacity());
   }
   std::string buf_;
   std::size_t n_ = 0;
