@@ -72,11 +72,13 @@ function askKey(rejected) {
 // ---------- upload ----------
 
 function options() {
-  return {
+  const o = {
     detail: Number($('opt-detail').value),
     max_influences: Number($('opt-influences').value),
     up_axis: $('opt-up').value,
   };
+  if ($('opt-fill').checked) o.fill_holes = true;  // the server's default limit
+  return o;
 }
 
 async function upload(file) {

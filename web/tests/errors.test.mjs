@@ -1,10 +1,10 @@
 // The viewer in a real browser (chromium + SwiftShader WebGL) against the real
-// `meshrig serve`, for what needs no rig: WebGL, the API's errors shown in words,
-// the API key dialog.
+// `meshrig serve`, for what needs no rig (but one): WebGL, the API's errors shown in words,
+// hole filling turning an open mesh into a rig, the API key dialog.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { assertNoProblems, getJson, launchBrowser, meshPath, openPage, shot, startServer } from './harness.mjs';
+import { assertNoProblems, getJson, launchBrowser, meshPath, openPage, shot, startServer, state, waitLoaded } from './harness.mjs';
 
 const T = { timeout: 300000 };
 let server, browser, page;
@@ -54,6 +54,21 @@ test('an open mesh shows the API error message', T, async () => {
   await shot(page, 'open-mesh-error');
   assertNoProblems(page, [/Failed to load resource: the server responded with a status of 422/]);
   await page.locator('#btn-error-close').click();
+});
+
+test('with Fill holes ticked an open mesh is rigged, and skeleton.json tells what was filled', T, async () => {
+  await page.locator('#opt-fill').check();
+  await page.locator('#file').setInputFiles(meshPath('hard/pig.off'));
+  const s = await waitLoaded(page, { notId: (await state(page)).jobId });
+  assert.equal(s.jobState, 'succeeded');
+  const { body: job } = await getJson(`${server.url}/api/v1/jobs/${s.jobId}`);
+  assert.equal(job.options.fill_holes, 200);
+  const { body: doc } = await getJson(`${server.url}/api/v1/jobs/${s.jobId}/skeleton.json`);
+  assert.equal(doc.mesh.vertices, 468);
+  assert.equal(doc.mesh.holes_filled, 7);
+  assert.equal(doc.mesh.hole_edges_filled, 55);
+  await page.locator('#opt-fill').uncheck();
+  assertNoProblems(page, [/Failed to load resource: the server responded with a status of 422/]);
 });
 
 test('a link to an unknown job and a file of unknown type are explained', T, async () => {
