@@ -29,7 +29,7 @@ struct JobOptions {
   int max_joints = 0;       // 0: no cap
   std::string up_axis = "y";  // "y" or "z" (COLLADA up axis)
   // 0: an open mesh fails with open_mesh; else holes of at most this many boundary edges
-  // are filled before the extraction (3..2000; ReadOptions::fill_holes).
+  // are filled before the extraction (3..1000; ReadOptions::fill_holes).
   int fill_holes = 0;
   std::vector<std::string> outputs = all_outputs();  // subset of all_outputs(), in that order
 };

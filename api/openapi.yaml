@@ -48,7 +48,7 @@ paths:
         - {name: max_influences, in: query, schema: {type: integer, minimum: 1, maximum: 8}}
         - {name: detail, in: query, schema: {type: number, minimum: 0, maximum: 1}}
         - {name: max_joints, in: query, schema: {type: integer, minimum: 0, maximum: 1000}}
-        - {name: fill_holes, in: query, description: "fill holes of at most N boundary edges first (true: 200; 0 or false: off)", schema: {oneOf: [{type: integer, minimum: 0, maximum: 2000}, {type: boolean}]}}
+        - {name: fill_holes, in: query, description: "fill holes of at most N boundary edges first (true: 200; 0 or false: off)", schema: {oneOf: [{type: integer, minimum: 0, maximum: 1000}, {type: boolean}]}}
         - {name: up_axis, in: query, schema: {type: string, enum: [y, z]}}
         - {name: outputs, in: query, description: comma-separated output names, schema: {type: string, example: "skeleton.json,rig.glb"}}
       requestBody:
@@ -340,10 +340,10 @@ components:
         detail: {type: number, minimum: 0, maximum: 1, default: 0.5, description: fewer (0) to more (1) joints}
         max_joints: {type: integer, minimum: 0, maximum: 1000, default: 0, description: 0 = no cap}
         fill_holes:
-          oneOf: [{type: integer, minimum: 0, maximum: 2000}, {type: boolean}]
+          oneOf: [{type: integer, minimum: 0, maximum: 1000}, {type: boolean}]
           default: 0
           description: |
-            0 (or false): an open mesh fails with open_mesh. N (3..2000): holes of at most N
+            0 (or false): an open mesh fails with open_mesh. N (3..1000): holes of at most N
             boundary edges are closed before the extraction (true: 200); larger ones stay
             open and the job fails with open_mesh. The result files keep the mesh as
             uploaded; skeleton.json's `mesh` then tells `holes_filled` and

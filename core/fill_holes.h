@@ -24,8 +24,9 @@ struct FillHolesOptions {
   bool fair = true;
 };
 
-// The largest max_hole_edges accepted (the triangulation table is n by n).
-constexpr int kMaxHoleEdges = 2000;
+// The largest max_hole_edges accepted: the triangulation table is n by n, and a round
+// 1000-edge hole takes ~27 s and ~0.6 GB (~77k new vertices).
+constexpr int kMaxHoleEdges = 1000;
 
 enum class HoleOutcome {
   filled,

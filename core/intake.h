@@ -25,7 +25,7 @@ struct ReadOptions {
   std::size_t max_vertices = 2'000'000;       // more input vertices -> too_large
   std::size_t max_faces = 8'000'000;          // more triangles -> too_large
   // 0: holes stay open (require_riggable refuses them). Else, after cleanup, holes of at
-  // most this many boundary edges are filled (core/fill_holes.h), 3..2000; the counts go
+  // most this many boundary edges are filled (core/fill_holes.h), 3..1000; the counts go
   // into IntakeReport. New vertices and faces are appended to Mesh::V and Mesh::F only.
   int fill_holes = 0;
 };
@@ -76,7 +76,7 @@ struct Diagnostics {
 };
 
 // What ReadOptions::fill_holes does after reading: fills the holes of at most max_edges
-// boundary edges (3..2000, core/fill_holes.h) and records the counts in report. For callers
+// boundary edges (3..1000, core/fill_holes.h) and records the counts in report. For callers
 // that want progress and cancellation (stage "fill_holes"): read with fill_holes = 0, then
 // call this.
 void fill_mesh_holes(Mesh& mesh, int max_edges, IntakeReport& report,

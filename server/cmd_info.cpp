@@ -37,7 +37,7 @@ int cmd_info(int argc, char** argv) {
        {"max-faces", "N", "reject meshes with more triangles",
         std::to_string(ReadOptions{}.max_faces)},
        {"max-bytes", "N", "reject larger files", std::to_string(ReadOptions{}.max_bytes)},
-       {"fill-holes", "N", "fill holes of at most N boundary edges first (3..2000)",
+       {"fill-holes", "N", "fill holes of at most N boundary edges first (3..1000)",
         std::to_string(FillHolesOptions{}.max_hole_edges) + " when given", 0, "", true}},
       1,
       1};

@@ -102,7 +102,7 @@ int cmd_rig(int argc, char** argv) {
                     {"max-influences", "N", "joints per vertex in the weights, 1..8", "4"},
                     {"up-axis", "Y|Z", "the mesh's up axis (COLLADA up_axis; glTF gets Y up)", "Y"},
                     {"fill-holes", "N",
-                     "close holes of at most N boundary edges before the extraction (3..2000); "
+                     "close holes of at most N boundary edges before the extraction (3..1000); "
                      "the files keep the mesh as read",
                      std::to_string(FillHolesOptions{}.max_hole_edges) + " when given", 0, "",
                      true},
