@@ -26,7 +26,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <future>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -364,10 +363,6 @@ int cmd_run(const Args& a) {
       t = now(), c = cpu_now();
       require_riggable(diagnose(mesh, report));
       stage("diagnose", t, c);
-      // The files' mesh-only parts on another thread while the rig is computed (as `meshrig
-      // rig` does); its CPU time counts in the stages it overlaps.
-      std::future<ExportGeometry> geometry =
-          std::async(std::launch::async, [&mesh] { return prepare_export_geometry(mesh); });
       t = now(), c = cpu_now();
       // rig_mesh times its stages (wall); CPU per stage from the progress reports: every
       // stage's last report (fraction 1) marks its end.
@@ -395,12 +390,10 @@ int cmd_run(const Args& a) {
       }
       if (rig_seconds - accounted > 1e-3)
         stages.push_back({"rig_other", rig_seconds - accounted, peak_rss_mb(), std::max(0.0, rig_cpu - accounted_cpu)});
-      // As `meshrig rig` does (write_rig_files: COLLADA on its own thread), with the
-      // prepared geometry.
+      // As `meshrig rig` does (write_rig_files: COLLADA on its own thread).
       t = now(), c = cpu_now();
       {
-        ExportGeometry g = geometry.get();
-        const RigFiles files = write_rig_files(mesh, rig.skeleton, rig.weights, {}, {}, &g);
+        const RigFiles files = write_rig_files(mesh, rig.skeleton, rig.weights);
         write_text(out_dir / (stem + ".dae"), files.dae);
         write_text(out_dir / (stem + ".skeleton.json"), files.json);
         write_text(out_dir / (stem + ".glb"), files.glb);

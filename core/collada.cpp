@@ -10,7 +10,6 @@
 
 #include <pugixml.hpp>
 
-#include "core/error.h"
 #include "core/exports.h"
 #include "core/rig_export.h"
 
@@ -112,14 +111,7 @@ std::string collada_triangles(const Mesh& mesh) {
 
 std::string write_collada(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w,
                           const ExportOptions& options) {
-  return rig_export::collada(mesh, skeleton, w, options, nullptr);
-}
-
-std::string rig_export::collada(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w,
-                                const ExportOptions& options, ExportGeometry* geometry) {
   rig_export::check(mesh, skeleton, w);
-  if (geometry && geometry->normals.rows() != mesh.input_V.rows())
-    throw Error(ErrorCode::internal, "export: the prepared geometry is for another mesh");
   const Eigen::Index n = mesh.input_V.rows(), nf = mesh.input_F.rows();
   const int J = static_cast<int>(skeleton.joints.size());
   const std::string geom = "meshrig-geometry", skin = "meshrig-skin";
@@ -155,24 +147,17 @@ std::string rig_export::collada(const Mesh& mesh, const Skeleton& skeleton, cons
   std::string buf, positions, normals, tri_p, weights_list, vcount, v;
   int nw = 0;
   std::exception_ptr failure[2];
-  std::thread geometry_lists, triangle_list;
-  if (geometry) {
-    positions = std::move(geometry->positions);
-    normals = std::move(geometry->normals_text);
-    tri_p = std::move(geometry->triangles);
-  } else {
-    geometry_lists = std::thread([&] {
-      try {
-        positions = rig_export::collada_positions(mesh);
-        normals = rig_export::collada_normals(rig_export::input_normals(mesh));
-      } catch (...) { failure[0] = std::current_exception(); }
-    });
-    triangle_list = std::thread([&] {
-      try {
-        tri_p = rig_export::collada_triangles(mesh);
-      } catch (...) { failure[1] = std::current_exception(); }
-    });
-  }
+  std::thread geometry_lists([&] {
+    try {
+      positions = rig_export::collada_positions(mesh);
+      normals = rig_export::collada_normals(rig_export::input_normals(mesh));
+    } catch (...) { failure[0] = std::current_exception(); }
+  });
+  std::thread triangle_list([&] {
+    try {
+      tri_p = rig_export::collada_triangles(mesh);
+    } catch (...) { failure[1] = std::current_exception(); }
+  });
   {
     // Sized for the usual forms (a list grows if longer).
     const std::size_t influences = static_cast<std::size_t>(n) * static_cast<std::size_t>(w.values.cols());
@@ -192,8 +177,8 @@ std::string rig_export::collada(const Mesh& mesh, const Skeleton& skeleton, cons
     v = tv.take(true);
     vcount = tc.take(true);
   }
-  if (geometry_lists.joinable()) geometry_lists.join();
-  if (triangle_list.joinable()) triangle_list.join();
+  geometry_lists.join();
+  triangle_list.join();
   for (const auto& f : failure)
     if (f) std::rethrow_exception(f);
 

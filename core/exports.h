@@ -49,23 +49,7 @@ struct RigOutputs {
 struct RigFiles {
   std::string json, dae, glb;
 };
-//
-// geometry (optional): prepare_export_geometry(mesh), e.g. built on another thread while the
-// skeleton and weights were computed; its texts are moved into the COLLADA file (it is left
-// empty). Throws Error(internal) if it was made for another mesh.
-struct ExportGeometry;
 RigFiles write_rig_files(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& weights,
-                         const ExportOptions& options = {}, RigOutputs which = {},
-                         ExportGeometry* geometry = nullptr);
-
-// The parts of the COLLADA and GLB files that depend on the mesh alone (not on the skeleton,
-// the weights or the options).
-struct ExportGeometry {
-  Eigen::MatrixXd normals;  // #input_V by 3 unit normals per input vertex
-  // COLLADA's number lists: positions, normals (3 per input vertex), triangles' <p>
-  std::string positions, normals_text, triangles;
-};
-// Throws Error(internal) for a mesh without faces or with a face index out of range.
-ExportGeometry prepare_export_geometry(const Mesh& mesh);
+                         const ExportOptions& options = {}, RigOutputs which = {});
 
 }  // namespace meshrig

@@ -7,7 +7,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
 #include "core/exports.h"
 #include "core/rig_export.h"
 
@@ -44,11 +43,6 @@ void put_u32(std::string& s, std::uint32_t v) {
 
 std::string write_glb(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w,
                       const ExportOptions& options) {
-  return rig_export::glb(mesh, skeleton, w, options, nullptr);
-}
-
-std::string rig_export::glb(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w,
-                            const ExportOptions& options, const Eigen::MatrixXd* normals) {
   rig_export::check(mesh, skeleton, w);
   const std::size_t n = static_cast<std::size_t>(mesh.input_V.rows());
   const std::size_t nf = static_cast<std::size_t>(mesh.input_F.rows());
@@ -72,11 +66,7 @@ std::string rig_export::glb(const Mesh& mesh, const Skeleton& skeleton, const Sk
   };
 
   std::vector<float> pos(n * 3), nor(n * 3);
-  Eigen::MatrixXd own;
-  if (!normals) own = rig_export::input_normals(mesh);
-  else if (normals->rows() != mesh.input_V.rows())
-    throw Error(ErrorCode::internal, "export: the prepared normals are for another mesh");
-  const Eigen::MatrixXd& N = normals ? *normals : own;
+  const Eigen::MatrixXd N = rig_export::input_normals(mesh);
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d p = to_gltf(mesh.input_V.row(i).transpose());

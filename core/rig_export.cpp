@@ -25,20 +25,14 @@ void advise_huge_pages(void* p, std::size_t n) {
 #endif
 }
 
-void check_mesh(const Mesh& mesh) {
+void check(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w) {
+  validate_skeleton(skeleton);
   const auto bad = [](const std::string& m) { throw Error(ErrorCode::internal, "export: " + m); };
   const Eigen::Index n = mesh.input_V.rows();
   if (mesh.input_V.cols() != 3 || mesh.input_F.cols() != 3) bad("the mesh matrices are not #x3");
   if (mesh.input_F.rows() == 0) bad("the mesh has no faces");
   if (mesh.input_F.size() && (mesh.input_F.minCoeff() < 0 || mesh.input_F.maxCoeff() >= n))
     bad("a face index is out of range");
-}
-
-void check(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& w) {
-  validate_skeleton(skeleton);
-  const auto bad = [](const std::string& m) { throw Error(ErrorCode::internal, "export: " + m); };
-  const Eigen::Index n = mesh.input_V.rows();
-  check_mesh(mesh);
   if (w.joints.rows() != n || w.values.rows() != n)
     bad("the weights have " + std::to_string(w.values.rows()) + " rows for " + std::to_string(n) +
         " input vertices");

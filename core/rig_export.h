@@ -9,14 +9,10 @@
 
 #include <Eigen/Core>
 
-#include "core/exports.h"
 #include "core/mesh.h"
 #include "core/skeleton.h"
 
 namespace meshrig::rig_export {
-
-// Throws Error(internal) when the mesh has no faces or a face index is out of range.
-void check_mesh(const Mesh& mesh);
 
 // Throws Error(invalid_skeleton) for a bad skeleton, Error(internal) when the weights
 // do not have one row per input vertex or name a joint that does not exist, or when the
@@ -27,17 +23,11 @@ void check(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& weight
 // vertex (welded duplicates share it); (0,0,1) where undefined or unreferenced.
 Eigen::MatrixXd input_normals(const Mesh& mesh);
 
-// COLLADA's number lists of the mesh (see ExportGeometry), without a trailing space.
+// COLLADA's number lists of the mesh (positions and normals: 3 per input vertex; the
+// triangles' <p>: VERTEX and NORMAL index per corner), without a trailing space.
 std::string collada_positions(const Mesh& mesh);
 std::string collada_normals(const Eigen::MatrixXd& normals);
 std::string collada_triangles(const Mesh& mesh);
-
-// write_collada with the mesh's lists taken from geometry (moved out) when not null.
-std::string collada(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& weights,
-                    const ExportOptions& options, ExportGeometry* geometry);
-// write_glb with the normals given (input_normals(mesh)) when not null.
-std::string glb(const Mesh& mesh, const Skeleton& skeleton, const SkinWeights& weights,
-                const ExportOptions& options, const Eigen::MatrixXd* normals);
 
 // One XML ID (NCName) per joint, derived from its name: characters outside
 // [A-Za-z0-9_.-] become '_', a leading digit/'.'/'-' gets a '_' prefix, and repeats

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <future>
 #include <tuple>
 #include <fstream>
 #include <sstream>
@@ -141,11 +140,6 @@ int cmd_rig(int argc, char** argv) {
   // Extraction needs a closed manifold; skinning with a given skeleton does not.
   if (!skeleton_path) require_riggable(diagnose(mesh, report));
 
-  // The COLLADA/GLB parts that depend on the mesh alone, built while the rig is computed.
-  std::future<ExportGeometry> geometry;
-  if (outputs.dae || outputs.glb)
-    geometry = std::async(std::launch::async, [&mesh] { return prepare_export_geometry(mesh); });
-
   ProgressBar bar;
   Progress progress;
   if (!a.flag("quiet")) progress.fn = [&bar](std::string_view s, double f) { bar(s, f); };
@@ -161,12 +155,8 @@ int cmd_rig(int argc, char** argv) {
   const std::filesystem::path dir(*out_dir);
   nlohmann::ordered_json written = nlohmann::ordered_json::object();
   const auto t0 = std::chrono::steady_clock::now();
-  const bool have_geometry = geometry.valid();
-  ExportGeometry prepared;
-  if (have_geometry) prepared = geometry.get();
   const RigFiles files = write_rig_files(mesh, result.skeleton, result.weights, export_options,
-                                         RigOutputs{outputs.json, outputs.dae, outputs.glb},
-                                         have_geometry ? &prepared : nullptr);
+                                         RigOutputs{outputs.json, outputs.dae, outputs.glb});
   for (const auto& [want, key, ext, bytes] :
        {std::tuple{outputs.dae, "dae", ".dae", &files.dae}, std::tuple{outputs.glb, "glb", ".glb", &files.glb},
         std::tuple{outputs.json, "skeleton", ".skeleton.json", &files.json}}) {

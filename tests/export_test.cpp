@@ -196,29 +196,15 @@ TEST(Glb, ZUpIsRotatedAndEightInfluencesUseTwoSets) {
   EXPECT_NEAR(root[2].get<double>(), 0.02, 1e-12);
 }
 
-// write_rig_files gives the single writers' bytes, also with the mesh-only parts prepared
-// ahead (as `meshrig rig` and the benchmark do), with Z up and a name.
-TEST(Exports, RigFilesWithPreparedGeometryAreTheSingleWritersBytes) {
+// write_rig_files (COLLADA on its own thread) gives the single writers' bytes, with Z up and
+// a name.
+TEST(Exports, RigFilesAreTheSingleWritersBytes) {
   const Rig r = man_rig();
   ExportOptions o;
   o.up_axis = UpAxis::z;
   o.name = "man";
-  const std::string dae = write_collada(r.mesh, r.skeleton, r.weights, o);
-  const std::string glb = write_glb(r.mesh, r.skeleton, r.weights, o);
-  const std::string json = write_skeleton_json(r.mesh, r.skeleton, &r.weights);
-  for (bool prepared : {false, true}) {
-    SCOPED_TRACE(prepared);
-    ExportGeometry g;
-    if (prepared) g = prepare_export_geometry(r.mesh);
-    const RigFiles f = write_rig_files(r.mesh, r.skeleton, r.weights, o, {}, prepared ? &g : nullptr);
-    EXPECT_EQ(f.dae, dae);
-    EXPECT_EQ(f.glb, glb);
-    EXPECT_EQ(f.json, json);
-  }
-  // Geometry of another mesh is refused, not written.
-  Mesh other = r.mesh;
-  other.input_V.conservativeResize(other.input_V.rows() + 1, 3);
-  other.input_V.row(other.input_V.rows() - 1).setZero();
-  ExportGeometry g = prepare_export_geometry(other);
-  EXPECT_THROW(write_rig_files(r.mesh, r.skeleton, r.weights, o, {}, &g), Error);
+  const RigFiles f = write_rig_files(r.mesh, r.skeleton, r.weights, o);
+  EXPECT_EQ(f.dae, write_collada(r.mesh, r.skeleton, r.weights, o));
+  EXPECT_EQ(f.glb, write_glb(r.mesh, r.skeleton, r.weights, o));
+  EXPECT_EQ(f.json, write_skeleton_json(r.mesh, r.skeleton, &r.weights));
 }
