@@ -55,6 +55,16 @@ struct Tree {
     l.erase(std::remove(l.begin(), l.end(), c), l.end());
   }
   double len(int a, int b) const { return (pos[a] - pos[b]).norm(); }
+  // Removes an end chain (leaf first, ending below top); top takes over its regions.
+  void drop_chain(const std::vector<int>& chain, int top) {
+    for (int i : chain) {
+      alive[i] = 0;
+      owner[i] = top;
+      area[top] += area[i];
+      children[i].clear();
+    }
+    remove_child(top, chain.back());
+  }
 };
 
 bool is_key(const Tree& t, int i) { return i == t.root || t.num_children(i) != 1; }
@@ -128,13 +138,7 @@ void prune_twigs(Tree& t, double prune_radii, double reach_radii, double protrud
     std::vector<int> path;
     double length;
     chain_top(t, best_leaf, length, &path);
-    for (int i : path) {
-      t.alive[i] = 0;
-      t.owner[i] = best_top;
-      t.area[best_top] += t.area[i];
-      t.children[i].clear();
-    }
-    t.remove_child(best_top, path.back());
+    t.drop_chain(path, best_top);
   }
 }
 
@@ -304,13 +308,7 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
       if (tu < 0 && tv < 0) continue;
       const std::vector<int>& drop = lu <= lv ? pu : pv;
       int top = lu <= lv ? tu : tv;
-      for (int i : drop) {
-        t.alive[i] = 0;
-        t.owner[i] = top;
-        t.area[top] += t.area[i];
-        t.children[i].clear();
-      }
-      t.remove_child(top, drop.back());
+      t.drop_chain(drop, top);
     }
   }
   t.points = &stats.points;
