@@ -1,8 +1,8 @@
 #include "core/rig_export.h"
 
 #include <cctype>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <set>
 
 #include "core/error.h"
@@ -18,7 +18,8 @@ void advise_huge_pages(void* p, std::size_t n) {
   constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
   const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(p);
   const std::uintptr_t lo = (a + huge - 1) & ~(huge - 1), hi = (a + n) & ~(huge - 1);
-  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: errors ignored
+  // A hint: errors are ignored.
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
 #else
   (void)p;
   (void)n;

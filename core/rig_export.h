@@ -103,9 +103,8 @@ class TextBuffer {
       buf_[n_++] = v == 0 ? '0' : '1';
       return;
     }
-    n_ = std::size_t(
-        std::to_chars(&buf_[n_], &buf_[n_] + 32, v, std::chars_format::general, 9).ptr -
-        buf_.data());
+    char* end = std::to_chars(&buf_[n_], &buf_[n_] + 32, v, std::chars_format::general, 9).ptr;
+    n_ = std::size_t(end - buf_.data());
   }
   // A list item: the number, then a space (as append()).
   template <class T>
