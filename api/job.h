@@ -52,6 +52,8 @@ struct Job {
   std::string parent_id;     // reskin jobs: the job whose mesh is reused
   std::string cache_key;     // sha256 over inputs and normalized options
   bool cached = false;       // answered from a stored result
+  // Hole filling (options.fill_holes): holes and boundary edges closed; -1: it did not run.
+  int holes_filled = -1, hole_edges_filled = 0;
   int attempts = 0;          // times a worker started it
   std::map<std::string, std::string> results;  // output name -> blob sha256
 };

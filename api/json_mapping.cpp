@@ -190,6 +190,8 @@ json job_json(const Job& job, const std::string& base) {
                           {"status", http_status(job.error_code)}};
   j["mesh_bytes"] = job.mesh_bytes;
   j["cached"] = job.cached;
+  if (job.holes_filled >= 0)
+    j["fill_holes"] = {{"holes_filled", job.holes_filled}, {"edges_filled", job.hole_edges_filled}};
   j["attempts"] = job.attempts;
   if (!job.parent_id.empty()) j["parent_id"] = job.parent_id;
   json links = {{"self", self}, {"events", self + "/events"}, {"mesh", self + "/mesh"}};

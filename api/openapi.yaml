@@ -405,6 +405,12 @@ components:
                 status: {type: integer, description: the HTTP status this error maps to}
         mesh_bytes: {type: integer}
         cached: {type: boolean, description: answered from a stored result}
+        fill_holes:
+          type: object
+          description: with the fill_holes option, once the mesh was read
+          properties:
+            holes_filled: {type: integer}
+            edges_filled: {type: integer}
         attempts: {type: integer, description: times a worker started it (a restart adds one)}
         parent_id: {type: string, description: reskin jobs}
         links:

@@ -91,12 +91,17 @@ CREATE TABLE blob_pins(
 CREATE TABLE settings(
   key TEXT PRIMARY KEY,
   value TEXT NOT NULL);
+)sql",
+                             // 3: what hole filling closed (-1: it did not run).
+                             R"sql(
+ALTER TABLE jobs ADD COLUMN holes_filled INTEGER NOT NULL DEFAULT -1;
+ALTER TABLE jobs ADD COLUMN hole_edges_filled INTEGER NOT NULL DEFAULT 0;
 )sql"};
 
 constexpr const char* kColumns =
     "id, kind, name, format, options, state, stage, progress, created_ms, started_ms, finished_ms, "
     "stage_seconds, error_code, error_message, mesh_blob, mesh_bytes, skeleton_blob, parent_id, "
-    "cache_key, cached, attempts, seq";
+    "cache_key, cached, attempts, seq, holes_filled, hole_edges_filled";
 
 // How long a written or reused blob is safe from collection while its job record is being
 // written (on any node). Unreferenced blobs go at the next collection after that.
@@ -178,6 +183,8 @@ Job row_to_job(const PGresult* r, int i) {
   j.cache_key = text(r, i, 18);
   j.cached = i64(r, i, 19) != 0;
   j.attempts = static_cast<int>(i64(r, i, 20));
+  j.holes_filled = static_cast<int>(i64(r, i, 22));
+  j.hole_edges_filled = static_cast<int>(i64(r, i, 23));
   return j;
 }
 
@@ -675,12 +682,12 @@ void PgStore::insert(const Job& j) {
   run_on(c.get(),
          "INSERT INTO jobs(id, kind, name, format, options, state, stage, progress, created_ms, started_ms, "
          "finished_ms, stage_seconds, error_code, error_message, mesh_blob, mesh_bytes, skeleton_blob, "
-         "parent_id, cache_key, cached, attempts) "
-         "VALUES($1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21)",
+         "parent_id, cache_key, cached, attempts, holes_filled, hole_edges_filled) "
+         "VALUES($1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21,$22,$23)",
          {j.id, api::to_string(j.kind), j.name, j.format, api::options_json(j.options).dump(),
           api::to_string(j.state), j.stage, j.progress, j.created_ms, j.started_ms, j.finished_ms,
           api::stage_seconds_json(j), j.error_code, j.error_message, j.mesh_blob, j.mesh_bytes, j.skeleton_blob,
-          j.parent_id, j.cache_key, j.cached ? 1 : 0, j.attempts});
+          j.parent_id, j.cache_key, j.cached ? 1 : 0, j.attempts, j.holes_filled, j.hole_edges_filled});
   for (const auto& [name, blob] : j.results)
     run_on(c.get(), "INSERT INTO results(job_id, name, blob) VALUES($1, $2, $3)", {j.id, name, blob});
   tx.commit();
@@ -817,10 +824,11 @@ bool PgStore::finish(const Job& j) {
   // was claimed again elsewhere) stores nothing.
   Result r = run_on(c.get(),
                     "UPDATE jobs SET state = $2, stage = $3, progress = $4, finished_ms = $5, stage_seconds = $6, "
-                    "error_code = $7, error_message = $8, lease_until = NULL "
+                    "error_code = $7, error_message = $8, lease_until = NULL, holes_filled = $10, "
+                    "hole_edges_filled = $11 "
                     "WHERE id = $1 AND state = 'running' AND node = $9",
                     {j.id, api::to_string(j.state), j.stage, j.progress, j.finished_ms, api::stage_seconds_json(j),
-                     j.error_code, j.error_message, options_.node});
+                     j.error_code, j.error_message, options_.node, j.holes_filled, j.hole_edges_filled});
   if (changes(r.get()) != 1) return false;
   for (const auto& [name, blob] : j.results)
     run_on(c.get(),

@@ -88,6 +88,8 @@ Job JobService::submit(api::NewJob nj) {
       j.started_ms = j.finished_ms = j.created_ms;
       j.stage_seconds = hit->stage_seconds;
       j.results = hit->results;
+      j.holes_filled = hit->holes_filled;
+      j.hole_edges_filled = hit->hole_edges_filled;
       j.cached = true;
       store_.insert(j);
       release();

@@ -98,12 +98,17 @@ CREATE TABLE IF NOT EXISTS results(
   blob TEXT NOT NULL,
   PRIMARY KEY(job_id, name));
 CREATE INDEX IF NOT EXISTS results_blob ON results(blob);
+)sql",
+                             // 2: what hole filling closed (-1: it did not run).
+                             R"sql(
+ALTER TABLE jobs ADD COLUMN holes_filled INTEGER NOT NULL DEFAULT -1;
+ALTER TABLE jobs ADD COLUMN hole_edges_filled INTEGER NOT NULL DEFAULT 0;
 )sql"};
 
 const char* kColumns =
     "id, kind, name, format, options, state, stage, progress, created_ms, started_ms, finished_ms, "
     "stage_seconds, error_code, error_message, mesh_blob, mesh_bytes, skeleton_blob, parent_id, "
-    "cache_key, cached, attempts, seq";
+    "cache_key, cached, attempts, seq, holes_filled, hole_edges_filled";
 
 Job row_to_job(const Stmt& s) {
   Job j;
@@ -131,6 +136,8 @@ Job row_to_job(const Stmt& s) {
   j.cache_key = s.text(18);
   j.cached = s.i64(19) != 0;
   j.attempts = static_cast<int>(s.i64(20));
+  j.holes_filled = static_cast<int>(s.i64(22));
+  j.hole_edges_filled = static_cast<int>(s.i64(23));
   return j;
 }
 
@@ -259,7 +266,8 @@ void SqliteStore::insert(const Job& j) {
     Stmt s(db_,
            "INSERT INTO jobs(id, kind, name, format, options, state, stage, progress, created_ms, started_ms, "
            "finished_ms, stage_seconds, error_code, error_message, mesh_blob, mesh_bytes, skeleton_blob, "
-           "parent_id, cache_key, cached, attempts) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+           "parent_id, cache_key, cached, attempts, holes_filled, hole_edges_filled) "
+           "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     s.bind(1, j.id).bind(2, std::string(api::to_string(j.kind))).bind(3, j.name).bind(4, j.format);
     s.bind(5, api::options_json(j.options).dump()).bind(6, std::string(api::to_string(j.state)));
     s.bind(7, j.stage).bind(8, j.progress).bind(9, j.created_ms).bind(10, j.started_ms);
@@ -267,6 +275,7 @@ void SqliteStore::insert(const Job& j) {
     s.bind(14, j.error_message).bind(15, j.mesh_blob).bind(16, static_cast<std::int64_t>(j.mesh_bytes));
     s.bind(17, j.skeleton_blob).bind(18, j.parent_id).bind(19, j.cache_key);
     s.bind(20, static_cast<std::int64_t>(j.cached ? 1 : 0)).bind(21, static_cast<std::int64_t>(j.attempts));
+    s.bind(22, static_cast<std::int64_t>(j.holes_filled)).bind(23, static_cast<std::int64_t>(j.hole_edges_filled));
     s.run();
     for (const auto& [name, blob] : j.results) {
       Stmt r(db_, "INSERT INTO results(job_id, name, blob) VALUES(?,?,?)");
@@ -355,9 +364,11 @@ bool SqliteStore::finish(const Job& j) {
   try {
     Stmt s(db_,
            "UPDATE jobs SET state = ?2, stage = ?3, progress = ?4, finished_ms = ?5, stage_seconds = ?6, "
-           "error_code = ?7, error_message = ?8 WHERE id = ?1 AND state = 'running'");
+           "error_code = ?7, error_message = ?8, holes_filled = ?9, hole_edges_filled = ?10 "
+           "WHERE id = ?1 AND state = 'running'");
     s.bind(1, j.id).bind(2, std::string(api::to_string(j.state))).bind(3, j.stage).bind(4, j.progress);
     s.bind(5, j.finished_ms).bind(6, api::stage_seconds_json(j)).bind(7, j.error_code).bind(8, j.error_message);
+    s.bind(9, static_cast<std::int64_t>(j.holes_filled)).bind(10, static_cast<std::int64_t>(j.hole_edges_filled));
     s.run();
     if (s.changes() != 1) {
       exec("ROLLBACK");

@@ -325,7 +325,11 @@ void WorkerPool::run(const std::string& id, bool claimed) {
       ro.max_vertices = options_.max_vertices;
       IntakeReport report;
       mesh = read_mesh_buffer(bytes, job.name, ro, &report);
-      if (job.options.fill_holes != 0) fill_mesh_holes(mesh, job.options.fill_holes, report, progress);
+      if (job.options.fill_holes != 0) {
+        fill_mesh_holes(mesh, job.options.fill_holes, report, progress);
+        job.holes_filled = static_cast<int>(report.holes_filled);
+        job.hole_edges_filled = static_cast<int>(report.hole_edges_filled);
+      }
       progress.report("intake", 0.7);
       require_riggable(diagnose(mesh, report));
     }

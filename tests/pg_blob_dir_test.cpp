@@ -123,7 +123,7 @@ TEST_F(BlobDir, PinsInTheDatabaseProtectBlobsFromOtherNodesCollection) {
   EXPECT_EQ(a->collect_all(), 1u);  // the orphan
   EXPECT_FALSE(fs::exists(blob_file(root, orphan)));
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM blobs"), "0");  // no bytes in PostgreSQL
-  EXPECT_EQ(scalar(db, "SELECT max(version) FROM schema_version"), "2");
+  EXPECT_EQ(scalar(db, "SELECT max(version) FROM schema_version"), "3");
 }
 
 // The same bytes written on one node over and over while the other node collects them in a

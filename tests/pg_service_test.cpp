@@ -129,8 +129,8 @@ TEST_F(Postgres, TwoApiNodesAndWorkersShareJobsAndSurviveKillDashNine) {
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM jobs WHERE state IN ('queued', 'running')"), "0");
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM (SELECT job_id, name FROM results GROUP BY 1, 2 HAVING count(*) > 1) d"),
             "0");
-  EXPECT_EQ(scalar(db, "SELECT max(version) FROM schema_version"), "2");
-  EXPECT_EQ(scalar(db, "SELECT count(*) FROM schema_version"), "2");  // four nodes started, each migration once
+  EXPECT_EQ(scalar(db, "SELECT max(version) FROM schema_version"), "3");
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM schema_version"), "3");  // four nodes started, each migration once
 
   // A blob whose bytes no longer match its hash is not served.
   std::string mesh_blob = scalar(db, "SELECT mesh_blob FROM jobs WHERE id = '" + id + "'");

@@ -261,6 +261,12 @@ TEST(Service, FillHolesOptionRigsAnOpenMesh) {
   EXPECT_EQ(body_json(r)["options"]["fill_holes"], 200);
   j = wait_job(c, body_json(r)["id"], terminal);
   ASSERT_EQ(j["state"], "succeeded") << j.dump();
+  EXPECT_EQ(j["fill_holes"]["holes_filled"], 7) << j.dump();
+  EXPECT_EQ(j["fill_holes"]["edges_filled"], 55);
+  // The same upload again is answered from the stored result, with the same counts.
+  const json again = body_json(upload(c, pig, "?name=pig.off&fill_holes=true"));
+  EXPECT_EQ(again["cached"], true);
+  EXPECT_EQ(again["fill_holes"]["holes_filled"], 7) << again.dump();
   auto sk = c.Get(("/api/v1/jobs/" + j["id"].get<std::string>() + "/skeleton.json").c_str());
   ASSERT_EQ(sk->status, 200);
   const json doc = json::parse(sk->body);
