@@ -2,14 +2,19 @@
 // determinism, options. Real clients load the files in clients_test.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <random>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/exports.h"
 #include "core/intake.h"
+#include "core/rig_export.h"
 #include "core/weights.h"
 #include "tests/skin_fixtures.h"
 #include "tests/test_util.h"
@@ -207,4 +212,33 @@ TEST(Exports, RigFilesAreTheSingleWritersBytes) {
   EXPECT_EQ(f.dae, write_collada(r.mesh, r.skeleton, r.weights, o));
   EXPECT_EQ(f.glb, write_glb(r.mesh, r.skeleton, r.weights, o));
   EXPECT_EQ(f.json, write_skeleton_json(r.mesh, r.skeleton, &r.weights));
+}
+
+// The exports' in-place number writer gives append()'s text and printf("%.9g")'s digits,
+// also when it has to grow (started with no room) and for 0, -0, 1 and extreme values.
+TEST(Exports, TextBufferWritesTheSameNumbersAsAppendAndPrintf) {
+  std::mt19937_64 rng(7);
+  std::vector<double> values = {0.0,  -0.0,   1.0,    -1.0,     0.5,        1e-300,
+                                -4.9e-324, 1e300, 3.4e38, 1.17e-38, 123456789.0};
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-40, 40);
+  for (int i = 0; i < 20000; ++i) values.push_back(std::ldexp(unit(rng), exponent(rng)));
+  rig_export::TextBuffer floats, ints, g9;
+  std::string want_floats, want_ints, want_g9;
+  for (double v : values) {
+    const float f = static_cast<float>(std::clamp(v, -3e38, 3e38));  // in float range
+    floats.item(f);
+    rig_export::append(want_floats, f);
+    const int k = static_cast<int>(std::clamp(v, -2000.0, 2000.0) * 1e6);  // in int range
+    ints.item(k);
+    rig_export::append(want_ints, k);
+    g9.number_g9(v);
+    g9.put(',');
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g,", v == 0 ? 0.0 : v);
+    want_g9 += buf;
+  }
+  EXPECT_EQ(floats.take(true), rig_export::trimmed(want_floats));
+  EXPECT_EQ(ints.take(), want_ints);
+  EXPECT_EQ(g9.take(), want_g9);
 }
