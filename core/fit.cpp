@@ -364,7 +364,8 @@ class InputSurface {
     for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
     start_ = count;
     order_.resize(V.rows());
-    for (Eigen::Index v = 0; v < V.rows(); ++v) order_[count[index(cell_of(V.row(v).transpose()))]++] = int(v);
+    for (Eigen::Index v = 0; v < V.rows(); ++v)
+      order_[count[index(cell_of(V.row(v).transpose()))]++] = int(v);
     N_ = Eigen::MatrixXd::Zero(V.rows(), 3);
     for (int f = 0; f < F.rows(); ++f) {
       Eigen::Vector3d x = V.row(F(f, 0)), y = V.row(F(f, 1)), z = V.row(F(f, 2));
@@ -381,7 +382,8 @@ class InputSurface {
       for (int x = c[0] - r; x <= c[0] + r; ++x)
         for (int y = c[1] - r; y <= c[1] + r; ++y)
           for (int z = c[2] - r; z <= c[2] + r; ++z) {
-            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
+            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r)
+              continue;
             if (x < 0 || y < 0 || z < 0 || x >= dim_[0] || y >= dim_[1] || z >= dim_[2]) continue;
             int i = index({x, y, z});
             for (int k = start_[i]; k < start_[i + 1]; ++k) {
@@ -400,7 +402,8 @@ class InputSurface {
  private:
   std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
     std::array<int, 3> c;
-    for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor((p[a] - lo_[a]) / cell_)), 0, dim_[a] - 1);
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp(int(std::floor((p[a] - lo_[a]) / cell_)), 0, dim_[a] - 1);
     return c;
   }
   int index(const std::array<int, 3>& c) const { return (c[0] * dim_[1] + c[1]) * dim_[2] + c[2]; }
@@ -413,8 +416,9 @@ class InputSurface {
 };
 
 // Samples of bone a -> b below `min_depth`; the shallowest of them in worst.
-int shallow_samples(const InputSurface& S, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int samples,
-                    double min_depth, Eigen::Vector3d* worst, Eigen::Vector3d* worst_normal, double* worst_depth) {
+int shallow_samples(const InputSurface& S, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                    int samples, double min_depth, Eigen::Vector3d* worst,
+                    Eigen::Vector3d* worst_normal, double* worst_depth) {
   int out = 0;
   double low = std::numeric_limits<double>::infinity();
   for (int k = 1; k < samples; ++k) {
@@ -432,8 +436,9 @@ int shallow_samples(const InputSurface& S, const Eigen::Vector3d& a, const Eigen
 
 }  // namespace
 
-int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
-                      Eigen::VectorXi& vertex_joint, Skeleton& s, const FitOptions& opt) {
+int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                      const WindingNumber& inside, Eigen::VectorXi& vertex_joint, Skeleton& s,
+                      const FitOptions& opt) {
   const int nj = int(s.joints.size());
   if (nj == 0 || V.rows() == 0) return 0;
   const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
@@ -464,10 +469,12 @@ int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const 
     if (out == 0 || !(wn.norm() > 0) || wd < -opt.margin * diag) return;
     const Eigen::Vector3d q = worst - (m - wd) * wn;
     const double min_bone = opt.min_bone * diag;
-    if (!is_inside(inside, q) || (q - k.pos[par]).norm() < min_bone || (q - k.pos[child]).norm() < min_bone)
+    if (!is_inside(inside, q) || (q - k.pos[par]).norm() < min_bone ||
+        (q - k.pos[child]).norm() < min_bone)
       return;
-    int after = shallow_samples(S, k.pos[par], q, opt.bone_samples, 0.0, nullptr, nullptr, nullptr) +
-                shallow_samples(S, q, k.pos[child], opt.bone_samples, 0.0, nullptr, nullptr, nullptr);
+    int after =
+        shallow_samples(S, k.pos[par], q, opt.bone_samples, 0.0, nullptr, nullptr, nullptr) +
+        shallow_samples(S, q, k.pos[child], opt.bone_samples, 0.0, nullptr, nullptr, nullptr);
     if (after >= 2 * out) return;
     int id = int(k.pos.size());
     k.pos.push_back(q);
@@ -484,7 +491,8 @@ int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const 
     return moved;
   }
   Skeleton grown;
-  for (size_t j = 0; j < k.pos.size(); ++j) grown.joints.push_back(Joint{"", k.parent[j], k.pos[j]});
+  for (size_t j = 0; j < k.pos.size(); ++j)
+    grown.joints.push_back(Joint{"", k.parent[j], k.pos[j]});
   std::vector<int> new_index = order_and_name(grown);
   for (Eigen::Index v = 0; v < vertex_joint.size(); ++v)
     if (vertex_joint[v] >= 0) vertex_joint[v] = new_index[vertex_joint[v]];

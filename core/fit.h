@@ -61,8 +61,9 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
 // @param[in]     F  #F by 3 triangles, outward oriented
 // @param[in,out] vertex_joint  renumbered when joints are added
 // @return the number of joints moved or added
-int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
-                      Eigen::VectorXi& vertex_joint, Skeleton& skeleton, const FitOptions& options = {});
+int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                      const WindingNumber& inside, Eigen::VectorXi& vertex_joint,
+                      Skeleton& skeleton, const FitOptions& options = {});
 
 // Orders the joints parents first (branches from the root outwards, the longer subtree
 // first) and names them "root", "limb_<b>_<k>", "limb_<b>_end".
