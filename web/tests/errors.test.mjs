@@ -58,8 +58,11 @@ test('an open mesh shows the API error message', T, async () => {
 
 test('with Fill holes ticked an open mesh is rigged, and skeleton.json tells what was filled', T, async () => {
   await page.locator('#opt-fill').check();
+  // The job shown before the upload, read first: a small mesh can be rigged and shown
+  // before a read after setInputFiles, which then waited for a job other than the new one.
+  const shown = (await state(page)).jobId;
   await page.locator('#file').setInputFiles(meshPath('hard/pig.off'));
-  const s = await waitLoaded(page, { notId: (await state(page)).jobId });
+  const s = await waitLoaded(page, { notId: shown });
   assert.equal(s.jobState, 'succeeded');
   const { body: job } = await getJson(`${server.url}/api/v1/jobs/${s.jobId}`);
   assert.equal(job.options.fill_holes, 200);

@@ -241,8 +241,11 @@ test('the options reach the job; 8 influences per vertex skin on the GPU; Z up',
   await page.locator('#opt-detail').fill('0.3');
   await page.locator('#opt-influences').fill('8');
   await page.locator('#opt-up').selectOption('z');
+  // The job shown before the upload, read first: a small mesh can be rigged and shown
+  // before a read after setInputFiles, which then waited for a job other than the new one.
+  const shown = (await state(page)).jobId;
   await page.locator('#file').setInputFiles(meshPath('cow.off'));
-  const s = await waitLoaded(page, { notId: (await state(page)).jobId });
+  const s = await waitLoaded(page, { notId: shown });
   const { body: job } = await getJson(`${server.url}/api/v1/jobs/${s.jobId}`);
   assert.equal(job.options.max_influences, 8);
   assert.equal(job.options.detail, 0.3);
