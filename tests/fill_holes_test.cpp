@@ -76,6 +76,14 @@ std::string riggable_error(const Diagnostics& d, ErrorCode* code = nullptr) {
   return "";
 }
 
+// Diagnostics of a filled (V, F) pair, as intake would give them.
+Diagnostics diagnose_filled(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  Mesh m;
+  m.V = V;
+  m.F = F;
+  return diagnose(m);
+}
+
 }  // namespace
 
 // The patches' own triangles never fold over (neighbours within 90 degrees). Their seams
@@ -241,10 +249,7 @@ TEST(FillHoles, HolesTouchingAtAVertexAreSplitAndFilled) {
   }
   EXPECT_EQ(r.holes_filled, 2u);
   EXPECT_EQ(r.edges_filled, 6u);
-  Mesh m;
-  m.V = FV;
-  m.F = FF;
-  const Diagnostics d = diagnose(m);
+  const Diagnostics d = diagnose_filled(FV, FF);
   EXPECT_TRUE(d.closed_manifold());
   EXPECT_TRUE(d.orientation_consistent);
   EXPECT_EQ(d.genus, std::vector<int>{0});
@@ -273,10 +278,7 @@ TEST(FillHoles, CutBullTouchingHolesAreFilled) {
   ASSERT_EQ(r.holes.size(), 2u);
   EXPECT_EQ(r.holes_filled, 2u);
   EXPECT_EQ(r.edges_filled, 44u);
-  Mesh m;
-  m.V = FV;
-  m.F = FF;
-  const Diagnostics d = diagnose(m);
+  const Diagnostics d = diagnose_filled(FV, FF);
   EXPECT_EQ(d.boundary_edges, 0u);
   EXPECT_EQ(d.non_manifold_edges, 0u);
   EXPECT_EQ(d.non_manifold_vertices, 0u);
@@ -325,10 +327,7 @@ TEST(FillHoles, SmallHolesOfAnOctahedron) {
   r = fill_holes(V, F4, FV, FF);
   ASSERT_EQ(r.holes_filled, 1u);
   EXPECT_EQ(r.edges_filled, 4u);
-  Mesh m;
-  m.V = FV;
-  m.F = FF;
-  const Diagnostics d = diagnose(m);
+  const Diagnostics d = diagnose_filled(FV, FF);
   EXPECT_TRUE(d.closed_manifold());
   EXPECT_TRUE(d.orientation_consistent);
   EXPECT_GT(signed_volume(FV, FF), 0);
