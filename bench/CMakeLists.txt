@@ -26,3 +26,6 @@ target_link_libraries(skeleton_bench PRIVATE meshrig_core)
 # Decimation alone (CPU time and an output hash, for levers that must keep the proxy).
 add_executable(decimate_bench decimate_bench.cpp)
 target_link_libraries(decimate_bench PRIVATE meshrig_core)
+# Isotropic remeshing alone: time and the result's quality.
+add_executable(remesh_bench remesh_bench.cpp)
+target_link_libraries(remesh_bench PRIVATE meshrig_core)

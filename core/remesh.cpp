@@ -1,0 +1,580 @@
+#include "core/remesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/closest_point.h"
+#include "core/error.h"
+
+namespace meshrig {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+// Half-edges as corners: face f owns half-edges 3f, 3f+1, 3f+2; half-edge h runs from
+// vertex C[h] to C[next(h)].
+inline int next(int h) {
+  return h % 3 == 2 ? h - 2 : h + 1;
+}
+inline int prev(int h) {
+  return h % 3 == 0 ? h + 2 : h - 1;
+}
+
+class Remesher {
+ public:
+  Remesher(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const ClosestPointTree& tree)
+      : tree_(tree) {
+    const int n = int(V.rows()), nf = int(F.rows());
+    P_.resize(n);
+    for (int i = 0; i < n; ++i) P_[i] = V.row(i).transpose();
+    C_.resize(3 * size_t(nf));
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int v = F(f, k);
+        if (v < 0 || v >= n)
+          throw Error(ErrorCode::malformed_file,
+                      "remesh: face " + std::to_string(f) + " has a vertex index out of range");
+        C_[3 * f + k] = v;
+      }
+    for (int f = 0; f < nf; ++f)
+      if (C_[3 * f] == C_[3 * f + 1] || C_[3 * f + 1] == C_[3 * f + 2] ||
+          C_[3 * f] == C_[3 * f + 2])
+        throw Error(ErrorCode::malformed_file,
+                    "remesh: face " + std::to_string(f) + " repeats a vertex");
+    // Opposites from the sorted directed edges.
+    const int nh = 3 * nf;
+    std::vector<std::pair<std::uint64_t, int>> key(nh);
+    auto code = [n](int a, int b) {
+      return std::uint64_t(a) * std::uint64_t(n) + std::uint64_t(b);
+    };
+    for (int h = 0; h < nh; ++h) key[h] = {code(C_[h], C_[next(h)]), h};
+    std::sort(key.begin(), key.end());
+    for (int i = 0; i + 1 < nh; ++i)
+      if (key[i].first == key[i + 1].first)
+        throw Error(ErrorCode::non_manifold,
+                    "remesh: an edge is used twice in the same direction (non-manifold or "
+                    "inconsistently oriented)");
+    O_.assign(nh, -1);
+    for (int h = 0; h < nh; ++h) {
+      const std::uint64_t want = code(C_[next(h)], C_[h]);
+      auto it = std::lower_bound(key.begin(), key.end(), std::make_pair(want, -1));
+      if (it == key.end() || it->first != want)
+        throw Error(ErrorCode::open_mesh, "remesh: the mesh has boundary edges");
+      O_[h] = it->second;
+    }
+    VH_.assign(n, -1);
+    deg_.assign(n, 0);
+    std::vector<int> corners(n, 0);
+    for (int h = nh; h-- > 0;) {
+      VH_[C_[h]] = h;
+      ++corners[C_[h]];
+    }
+    for (int v = 0; v < n; ++v) {
+      if (VH_[v] < 0) continue;
+      int k = 0, h = VH_[v];
+      do {
+        ++k;
+        h = O_[prev(h)];
+      } while (h != VH_[v] && k <= corners[v]);
+      if (k != corners[v])
+        throw Error(ErrorCode::non_manifold,
+                    "remesh: vertex " + std::to_string(v) + " is non-manifold (more than one fan)");
+      deg_[v] = k;
+      ++alive_;
+    }
+    tri_.assign(n, -1);
+    for (int v = 0; v < n; ++v)
+      if (VH_[v] >= 0) tri_[v] = VH_[v] / 3;
+  }
+
+  void set_length(double L) {
+    L_ = L;
+    hi2_ = (4.0 / 3.0 * L) * (4.0 / 3.0 * L);
+    lo2_ = (4.0 / 5.0 * L) * (4.0 / 5.0 * L);
+  }
+  int vertices() const { return alive_; }
+
+  // One Botsch-Kobbelt round.
+  void round() {
+    split_long();
+    collapse_short();
+    compact();
+    flip_valences();
+    relax_and_project();
+  }
+
+  // Vertices on the surface put convex parts' faces inside it (and concave ones outside):
+  // for a quadratic surface the mean gap over a triangle is 3/4 of the gap at its centroid,
+  // so each vertex moves along its normal by 3/4 of its faces' area-weighted mean centroid
+  // gap (at most max_offset), which keeps the enclosed volume to second order.
+  void offset_for_volume(double max_offset) {
+    compact();
+    const int n = int(P_.size()), nf = int(C_.size() / 3);
+    std::vector<double> gap(n, 0.0), weight(n, 0.0);
+    normal_.assign(n, Vec3::Zero());
+    for (int f = 0; f < nf; ++f) {
+      const int a = C_[3 * f], b = C_[3 * f + 1], c = C_[3 * f + 2];
+      const Vec3 nn = (P_[b] - P_[a]).cross(P_[c] - P_[a]);
+      const double ar = nn.norm();
+      if (!(ar > 0)) continue;
+      const Vec3 centroid = (P_[a] + P_[b] + P_[c]) / 3;
+      Vec3 q;
+      int face = -1;
+      tree_.closest(centroid, q, face, &nn, tri_[a], 4 * L_ * L_);
+      if (face < 0) continue;
+      const double s = (q - centroid).dot(nn) / ar;
+      for (int v : {a, b, c}) {
+        gap[v] += ar * s;
+        weight[v] += ar;
+        normal_[v] += nn;
+      }
+    }
+    for (int v = 0; v < n; ++v) {
+      const double ln = normal_[v].norm();
+      if (!(weight[v] > 0) || !(ln > 0)) continue;
+      const double d = std::clamp(0.75 * gap[v] / weight[v], -max_offset, max_offset);
+      P_[v] += d / ln * normal_[v];
+    }
+  }
+
+  void output(Eigen::MatrixXd& RV, Eigen::MatrixXi& RF) {
+    compact();
+    RV.resize(int(P_.size()), 3);
+    for (size_t v = 0; v < P_.size(); ++v) RV.row(v) = P_[v].transpose();
+    RF.resize(int(C_.size() / 3), 3);
+    for (size_t f = 0; f < C_.size() / 3; ++f)
+      for (int k = 0; k < 3; ++k) RF(f, k) = C_[3 * f + k];
+  }
+
+ private:
+  void link(int a, int b) {
+    O_[a] = b;
+    O_[b] = a;
+  }
+  bool dead(int h) const { return C_[h] < 0; }
+
+  // Splits the edge of half-edge h at its midpoint.
+  void split(int h) {
+    const int g = O_[h], hn = next(h), gn = next(g);
+    const int a = C_[h], b = C_[hn], c = C_[prev(h)], d = C_[prev(g)];
+    const int o1 = O_[hn], o2 = O_[gn];
+    const int m = int(P_.size());
+    P_.push_back(0.5 * (P_[a] + P_[b]));
+    tri_.push_back(tri_[a]);
+    VH_.push_back(-1);
+    deg_.push_back(4);
+    const int k = int(C_.size());
+    for (int v : {m, b, c, m, a, d}) C_.push_back(v);
+    O_.resize(C_.size());
+    C_[hn] = m;
+    C_[gn] = m;
+    // Faces now: (a, m, c), (m, b, c), (b, m, d), (m, a, d).
+    link(h, k + 3);
+    link(g, k);
+    link(hn, k + 2);
+    link(gn, k + 5);
+    link(k + 1, o1);
+    link(k + 4, o2);
+    VH_[m] = k;
+    VH_[a] = h;
+    VH_[b] = g;
+    ++deg_[c];
+    ++deg_[d];
+    ++alive_;
+  }
+
+  // The half-edge from a to b, or -1.
+  int find_halfedge(int a, int b) const {
+    int e = VH_[a];
+    do {
+      if (C_[next(e)] == b) return e;
+      e = O_[prev(e)];
+    } while (e != VH_[a]);
+    return -1;
+  }
+
+  // Passes over the edges longer than 4/3 L at a pass's start, longest first (ties by the
+  // vertices), each split once: splitting new halves at once would grow slivery fans.
+  void split_long() {
+    std::vector<std::pair<double, std::pair<int, int>>> todo;
+    for (int pass = 0; pass < 30; ++pass) {
+      todo.clear();
+      for (int h = 0; h < int(C_.size()); ++h) {
+        if (dead(h) || O_[h] < h) continue;
+        const double l2 = (P_[C_[h]] - P_[C_[next(h)]]).squaredNorm();
+        if (l2 > hi2_) todo.push_back({-l2, {C_[h], C_[next(h)]}});
+      }
+      if (todo.empty()) break;
+      std::sort(todo.begin(), todo.end());
+      for (const auto& t : todo) {
+        const int h = find_halfedge(t.second.first, t.second.second);
+        if (h >= 0) split(h);
+      }
+    }
+  }
+
+  // Collapses the edge of h into its midpoint p, removing C[h], when that keeps the mesh a
+  // closed manifold of the same topology, creates no edge over 4/3 L, and turns no face
+  // by more than 60 degrees or makes it degenerate.
+  bool try_collapse(int h) {
+    if (alive_ <= 4) return false;
+    const int g = O_[h], hn = next(h), hp = prev(h), gn = next(g), gp = prev(g);
+    const int a = C_[h], b = C_[hn], c = C_[hp], d = C_[gp];
+    const int f1 = h / 3, f2 = g / 3;
+    const Vec3 p = 0.5 * (P_[a] + P_[b]);
+    // Link condition: a and b share exactly the neighbours c and d.
+    ++epoch_;
+    if (mark_.size() < P_.size()) mark_.resize(P_.size(), 0);
+    int e = VH_[a];
+    do {
+      const int w = C_[next(e)];
+      mark_[w] = epoch_;
+      if ((P_[w] - p).squaredNorm() > hi2_ && w != b) return false;
+      e = O_[prev(e)];
+    } while (e != VH_[a]);
+    int common = 0;
+    e = VH_[b];
+    do {
+      const int w = C_[next(e)];
+      if (w != a && mark_[w] == epoch_) ++common;
+      if ((P_[w] - p).squaredNorm() > hi2_ && w != a) return false;
+      e = O_[prev(e)];
+    } while (e != VH_[b]);
+    if (common != 2 || c == d) return false;
+    // Faces around a and b other than f1, f2 keep their orientation and shape.
+    for (int x : {a, b}) {
+      e = VH_[x];
+      do {
+        const int f = e / 3;
+        if (f != f1 && f != f2) {
+          const Vec3& q1 = P_[C_[next(e)]];
+          const Vec3& q2 = P_[C_[prev(e)]];
+          const Vec3 n0 = (q1 - P_[x]).cross(q2 - P_[x]);
+          const Vec3 n1 = (q1 - p).cross(q2 - p);
+          const double l0 = n0.norm(), l1 = n1.norm();
+          if (!(l1 > 1e-3 * L_ * L_)) return false;
+          if (n0.dot(n1) < 0.5 * l0 * l1) return false;
+        }
+        e = O_[prev(e)];
+      } while (e != VH_[x]);
+    }
+    // Apply: a's corners become b's; f1 and f2 go.
+    const int o1 = O_[hn], o2 = O_[hp], o3 = O_[gn], o4 = O_[gp];
+    e = h;
+    do {
+      C_[e] = b;
+      e = O_[prev(e)];
+    } while (e != h);
+    link(o1, o2);
+    link(o3, o4);
+    for (int f : {f1, f2})
+      for (int k = 0; k < 3; ++k) {
+        C_[3 * f + k] = -1;
+        O_[3 * f + k] = -1;
+      }
+    VH_[a] = -1;
+    VH_[b] = o2;
+    VH_[c] = o1;
+    VH_[d] = o3;
+    deg_[b] += deg_[a] - 4;
+    deg_[a] = 0;
+    --deg_[c];
+    --deg_[d];
+    P_[b] = p;
+    --alive_;
+    return true;
+  }
+
+  void collapse_short() {
+    for (int h = 0; h < int(C_.size()); ++h) {
+      if (dead(h) || O_[h] < h) continue;
+      if ((P_[C_[h]] - P_[C_[next(h)]]).squaredNorm() < lo2_) try_collapse(h);
+    }
+  }
+
+  bool has_edge(int c, int d) const {
+    int e = VH_[c];
+    do {
+      if (C_[next(e)] == d) return true;
+      e = O_[prev(e)];
+    } while (e != VH_[c]);
+    return false;
+  }
+
+  // Flips the edge of h when that brings the four valences closer to 6 (sum of squared
+  // deviations), the new diagonal is not an edge yet, and the two new faces are
+  // non-degenerate, within 60 degrees of each other and facing as the old ones did.
+  void flip_valences() {
+    for (int h = 0; h < int(C_.size()); ++h) {
+      if (dead(h) || O_[h] < h) continue;
+      const int g = O_[h], hn = next(h), hp = prev(h), gn = next(g), gp = prev(g);
+      const int a = C_[h], b = C_[hn], c = C_[hp], d = C_[gp];
+      if (deg_[a] <= 3 || deg_[b] <= 3 || c == d) continue;
+      auto sq = [](int x) { return x * x; };
+      const int before = sq(deg_[a] - 6) + sq(deg_[b] - 6) + sq(deg_[c] - 6) + sq(deg_[d] - 6);
+      const int after = sq(deg_[a] - 7) + sq(deg_[b] - 7) + sq(deg_[c] - 5) + sq(deg_[d] - 5);
+      if (after >= before) continue;
+      if (has_edge(c, d)) continue;
+      const Vec3 &pa = P_[a], &pb = P_[b], &pc = P_[c], &pd = P_[d];
+      const Vec3 old = (pb - pa).cross(pc - pa) + (pa - pb).cross(pd - pb);
+      const Vec3 n1 = (pc - pd).cross(pa - pd), n2 = (pd - pc).cross(pb - pc);
+      const double l1 = n1.norm(), l2 = n2.norm();
+      if (!(l1 > 1e-3 * L_ * L_) || !(l2 > 1e-3 * L_ * L_)) continue;
+      if (n1.dot(n2) < 0.5 * l1 * l2 || n1.dot(old) <= 0 || n2.dot(old) <= 0) continue;
+      const int o_bc = O_[hn], o_ca = O_[hp], o_ad = O_[gn], o_db = O_[gp];
+      C_[h] = d;
+      C_[hn] = c;
+      C_[hp] = a;
+      C_[g] = c;
+      C_[gn] = d;
+      C_[gp] = b;
+      link(h, g);
+      link(hn, o_ca);
+      link(hp, o_ad);
+      link(gn, o_db);
+      link(gp, o_bc);
+      VH_[a] = hp;
+      VH_[b] = gp;
+      VH_[c] = hn;
+      VH_[d] = gn;
+      --deg_[a];
+      --deg_[b];
+      ++deg_[c];
+      ++deg_[d];
+    }
+  }
+
+  // Moves every vertex toward the area-weighted centroid of its neighbours within its
+  // tangent plane, then onto the closest point of the input whose face agrees with its
+  // normal (the plain closest point if none does within 2 L).
+  void relax_and_project() {
+    const int n = int(P_.size()), nf = int(C_.size() / 3);
+    normal_.assign(n, Vec3::Zero());
+    area_.assign(n, 0.0);
+    for (int f = 0; f < nf; ++f) {
+      const int a = C_[3 * f], b = C_[3 * f + 1], c = C_[3 * f + 2];
+      const Vec3 nn = (P_[b] - P_[a]).cross(P_[c] - P_[a]);
+      const double ar = nn.norm();
+      for (int v : {a, b, c}) {
+        normal_[v] += nn;
+        area_[v] += ar;
+      }
+    }
+    std::vector<Vec3> moved(n);
+    for (int v = 0; v < n; ++v) {
+      Vec3 sum = Vec3::Zero();
+      double w = 0;
+      int e = VH_[v];
+      do {
+        const int u = C_[next(e)];
+        sum += area_[u] * P_[u];
+        w += area_[u];
+        e = O_[prev(e)];
+      } while (e != VH_[v]);
+      Vec3 nv = normal_[v];
+      const double ln = nv.norm();
+      if (!(w > 0) || !(ln > 0)) {
+        moved[v] = P_[v];
+        continue;
+      }
+      nv /= ln;
+      normal_[v] = nv;
+      const Vec3 t = sum / w - P_[v];
+      moved[v] = P_[v] + t - nv * nv.dot(t);
+    }
+    const double reach2 = 4 * L_ * L_;
+    for (int v = 0; v < n; ++v) {
+      Vec3 q;
+      int face = -1;
+      tree_.closest(moved[v], q, face, &normal_[v], tri_[v], reach2);
+      if (face < 0) tree_.closest(moved[v], q, face, nullptr, tri_[v]);
+      if (face >= 0) {
+        P_[v] = q;
+        tri_[v] = face;
+      } else {
+        P_[v] = moved[v];
+      }
+    }
+  }
+
+  // Drops deleted vertices and faces, keeping the order of the rest.
+  void compact() {
+    const int n = int(P_.size()), nf = int(C_.size() / 3);
+    std::vector<int> vnew(n, -1), fnew(nf, -1);
+    int m = 0;
+    for (int v = 0; v < n; ++v)
+      if (VH_[v] >= 0) vnew[v] = m++;
+    int mf = 0;
+    for (int f = 0; f < nf; ++f)
+      if (C_[3 * f] >= 0) fnew[f] = mf++;
+    if (m == n && mf == nf) return;
+    auto hnew = [&](int h) { return 3 * fnew[h / 3] + h % 3; };
+    std::vector<Vec3> P(m);
+    std::vector<int> VH(m), deg(m), tri(m);
+    for (int v = 0; v < n; ++v)
+      if (vnew[v] >= 0) {
+        P[vnew[v]] = P_[v];
+        VH[vnew[v]] = hnew(VH_[v]);
+        deg[vnew[v]] = deg_[v];
+        tri[vnew[v]] = tri_[v];
+      }
+    std::vector<int> C(3 * size_t(mf)), O(3 * size_t(mf));
+    for (int f = 0; f < nf; ++f)
+      if (fnew[f] >= 0)
+        for (int k = 0; k < 3; ++k) {
+          C[3 * fnew[f] + k] = vnew[C_[3 * f + k]];
+          O[3 * fnew[f] + k] = hnew(O_[3 * f + k]);
+        }
+    P_.swap(P);
+    VH_.swap(VH);
+    deg_.swap(deg);
+    tri_.swap(tri);
+    C_.swap(C);
+    O_.swap(O);
+  }
+
+  const ClosestPointTree& tree_;
+  std::vector<Vec3> P_;        // positions
+  std::vector<int> C_, O_;     // corner -> vertex (-1: deleted face), opposite half-edge
+  std::vector<int> VH_, deg_;  // an outgoing half-edge (-1: deleted vertex), valence
+  std::vector<int> tri_;       // the input triangle each vertex was last projected to
+  std::vector<unsigned> mark_;
+  std::vector<Vec3> normal_;
+  std::vector<double> area_;
+  unsigned epoch_ = 0;
+  int alive_ = 0;
+  double L_ = 0, hi2_ = 0, lo2_ = 0;
+};
+
+// Unit area-weighted vertex normals (zero where undefined).
+std::vector<Vec3> vertex_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  std::vector<Vec3> N(V.rows(), Vec3::Zero());
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const Vec3 n = (b - a).cross(c - a);
+    for (int k = 0; k < 3; ++k) N[F(f, k)] += n;
+  }
+  for (auto& n : N) {
+    const double l = n.norm();
+    n = l > 0 ? Vec3(n / l) : Vec3::Zero();
+  }
+  return N;
+}
+
+// For each row of V, the nearest row of RV whose normal agrees (searched within `reach`),
+// else the plain nearest. A uniform grid of cell size `cell` over RV.
+void nearest_agreeing(const Eigen::MatrixXd& V, const std::vector<Vec3>& N,
+                      const Eigen::MatrixXd& RV, const std::vector<Vec3>& RN, double cell,
+                      double reach, Eigen::VectorXi& map) {
+  const Vec3 lo = RV.colwise().minCoeff().transpose();
+  const Vec3 hi = RV.colwise().maxCoeff().transpose();
+  int dim[3];
+  for (int k = 0; k < 3; ++k)
+    dim[k] = std::max(1, std::min(1024, int(std::floor((hi[k] - lo[k]) / cell)) + 1));
+  auto coord = [&](double x, int k) {
+    const int c = int(std::floor((x - lo[k]) / cell));
+    return std::clamp(c, 0, dim[k] - 1);
+  };
+  const size_t cells = size_t(dim[0]) * dim[1] * dim[2];
+  std::vector<int> start(cells + 1, 0), items(RV.rows());
+  auto id = [&](int x, int y, int z) { return (size_t(z) * dim[1] + y) * dim[0] + x; };
+  std::vector<size_t> of(RV.rows());
+  for (int i = 0; i < RV.rows(); ++i) {
+    of[i] = id(coord(RV(i, 0), 0), coord(RV(i, 1), 1), coord(RV(i, 2), 2));
+    ++start[of[i] + 1];
+  }
+  for (size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int i = 0; i < RV.rows(); ++i) items[fill[of[i]]++] = i;
+  }
+  const int max_ring = std::max(dim[0], std::max(dim[1], dim[2]));
+  map.resize(V.rows());
+  for (int i = 0; i < V.rows(); ++i) {
+    const Vec3 p = V.row(i).transpose();
+    const int cx = coord(p[0], 0), cy = coord(p[1], 1), cz = coord(p[2], 2);
+    double best_any = HUGE_VAL, best_ok = HUGE_VAL;
+    int any = -1, ok = -1;
+    for (int r = 0; r <= max_ring; ++r) {
+      for (int z = cz - r; z <= cz + r; ++z) {
+        if (z < 0 || z >= dim[2]) continue;
+        for (int y = cy - r; y <= cy + r; ++y) {
+          if (y < 0 || y >= dim[1]) continue;
+          const bool shell_yz = z == cz - r || z == cz + r || y == cy - r || y == cy + r;
+          for (int x = cx - r; x <= cx + r; x += (shell_yz || r == 0) ? 1 : 2 * r) {
+            if (x < 0 || x >= dim[0]) continue;
+            const size_t c = id(x, y, z);
+            for (int s = start[c]; s < start[c + 1]; ++s) {
+              const int j = items[s];
+              const double d = (RV.row(j).transpose() - p).squaredNorm();
+              if (d < best_any || (d == best_any && j < any)) {
+                best_any = d;
+                any = j;
+              }
+              if (RN[j].dot(N[i]) > 0 && (d < best_ok || (d == best_ok && j < ok))) {
+                best_ok = d;
+                ok = j;
+              }
+            }
+          }
+        }
+      }
+      // Points not yet seen are at least r cells away (p lies in the centre cell, or
+      // outside the grid, which only makes them farther).
+      const double seen = double(r) * cell;
+      if (ok >= 0 && best_ok <= seen * seen) break;
+      if (seen >= reach && any >= 0 && best_any <= seen * seen) break;
+    }
+    map[i] = ok >= 0 && best_ok <= reach * reach ? ok : any;
+  }
+}
+
+}  // namespace
+
+void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& RV,
+                      Eigen::MatrixXi& RF, Eigen::VectorXi& map, const RemeshOptions& options,
+                      const Progress& progress) {
+  if (options.target_vertices < 4)
+    throw Error(ErrorCode::invalid_options, "remesh: target_vertices must be at least 4");
+  if (options.iterations < 1 || options.iterations > 100)
+    throw Error(ErrorCode::invalid_options, "remesh: iterations must be in 1..100");
+  if (F.rows() < 4 || V.rows() < 4)
+    throw Error(ErrorCode::empty_mesh, "remesh: the mesh has fewer than 4 faces");
+  if (!V.allFinite()) throw Error(ErrorCode::non_finite, "remesh: non-finite coordinates");
+  double area = 0;
+  for (int f = 0; f < F.rows(); ++f) {
+    if ((F.row(f).array() < 0).any() || (F.row(f).array() >= V.rows()).any()) continue;
+    const Vec3 a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  if (!(area > 0)) throw Error(ErrorCode::empty_mesh, "remesh: the surface has no area");
+  progress.report("remesh", 0.0);
+  const ClosestPointTree tree(V, F);
+  Remesher r(V, F, tree);
+  const double L = std::sqrt(2 * area / (std::sqrt(3.0) * options.target_vertices));
+  r.set_length(L);
+  double L_now = L;
+  for (int it = 0; it < options.iterations; ++it) {
+    r.round();
+    // The count comes out a few percent low (edges average slightly over L, thin parts
+    // lose area): rescale L toward the target count, but not in the last two rounds.
+    if (it + 2 < options.iterations) {
+      L_now *= std::sqrt(double(r.vertices()) / options.target_vertices);
+      r.set_length(L_now);
+    }
+    progress.report("remesh", double(it + 1) / (options.iterations + 1));
+  }
+  if (options.keep_volume) r.offset_for_volume(0.08 * L_now);
+  r.output(RV, RF);
+  nearest_agreeing(V, vertex_normals(V, F), RV, vertex_normals(RV, RF), L, 3 * L, map);
+  progress.report("remesh", 1.0);
+}
+
+}  // namespace meshrig
