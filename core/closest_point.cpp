@@ -48,52 +48,62 @@ double box_sq_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
 
 ClosestPointTree::ClosestPointTree(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   const int nf = int(F.rows());
-  tris_.resize(nf);
+  std::vector<Eigen::Vector3d> lo(nf), hi(nf), centre(nf);
   for (int f = 0; f < nf; ++f) {
-    Tri& t = tris_[f];
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    lo[f] = a.cwiseMin(b).cwiseMin(c);
+    hi[f] = a.cwiseMax(b).cwiseMax(c);
+    centre[f] = a + b + c;
+  }
+  std::vector<int> order(nf);
+  for (int f = 0; f < nf; ++f) order[f] = f;
+  nodes_.reserve(nf > 0 ? 2 * (nf / kLeafSize + 1) : 1);
+  if (nf > 0) build(order, lo, hi, centre, 0, nf);
+  tris_.resize(nf);
+  slot_.resize(nf);
+  for (int i = 0; i < nf; ++i) {
+    const int f = order[i];
+    Tri& t = tris_[i];
     t.a = V.row(F(f, 0)).transpose();
     t.b = V.row(F(f, 1)).transpose();
     t.c = V.row(F(f, 2)).transpose();
     t.n = (t.b - t.a).cross(t.c - t.a);
     t.id = f;
+    slot_[f] = i;
   }
-  nodes_.reserve(nf > 0 ? 2 * (nf / kLeafSize + 1) : 1);
-  if (nf > 0) build(0, nf);
-  slot_.resize(nf);
-  for (int i = 0; i < nf; ++i) slot_[tris_[i].id] = i;
 }
 
-// Splits tris_[begin, end) at the median centroid along the longest axis of the centroids'
+// Splits order[begin, end) at the median centroid along the longest axis of the centroids'
 // box (ties by row of F, so the tree does not depend on the sort's internals).
-int ClosestPointTree::build(int begin, int end) {
+int ClosestPointTree::build(std::vector<int>& order, const std::vector<Eigen::Vector3d>& lo,
+                            const std::vector<Eigen::Vector3d>& hi,
+                            const std::vector<Eigen::Vector3d>& centre, int begin, int end) {
   const int id = int(nodes_.size());
   nodes_.emplace_back();
-  Eigen::Vector3d lo = tris_[begin].a, hi = lo;
-  Eigen::Vector3d clo = (tris_[begin].a + tris_[begin].b + tris_[begin].c) / 3, chi = clo;
-  for (int i = begin; i < end; ++i) {
-    const Tri& t = tris_[i];
-    lo = lo.cwiseMin(t.a).cwiseMin(t.b).cwiseMin(t.c);
-    hi = hi.cwiseMax(t.a).cwiseMax(t.b).cwiseMax(t.c);
-    const Eigen::Vector3d m = (t.a + t.b + t.c) / 3;
-    clo = clo.cwiseMin(m);
-    chi = chi.cwiseMax(m);
+  Eigen::Vector3d blo = lo[order[begin]], bhi = hi[order[begin]];
+  Eigen::Vector3d clo = centre[order[begin]], chi = clo;
+  for (int i = begin + 1; i < end; ++i) {
+    const int f = order[i];
+    blo = blo.cwiseMin(lo[f]);
+    bhi = bhi.cwiseMax(hi[f]);
+    clo = clo.cwiseMin(centre[f]);
+    chi = chi.cwiseMax(centre[f]);
   }
-  nodes_[id].lo = lo;
-  nodes_[id].hi = hi;
+  nodes_[id].lo = blo;
+  nodes_[id].hi = bhi;
   nodes_[id].begin = begin;
   nodes_[id].end = end;
   if (end - begin <= kLeafSize) return id;
   int axis = 0;
   (chi - clo).maxCoeff(&axis);
   const int mid = begin + (end - begin) / 2;
-  std::nth_element(tris_.begin() + begin, tris_.begin() + mid, tris_.begin() + end,
-                   [axis](const Tri& x, const Tri& y) {
-                     const double cx = x.a[axis] + x.b[axis] + x.c[axis];
-                     const double cy = y.a[axis] + y.b[axis] + y.c[axis];
-                     return cx != cy ? cx < cy : x.id < y.id;
+  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                   [&](int x, int y) {
+                     const double cx = centre[x][axis], cy = centre[y][axis];
+                     return cx != cy ? cx < cy : x < y;
                    });
-  const int left = build(begin, mid);
-  const int right = build(mid, end);
+  const int left = build(order, lo, hi, centre, begin, mid);
+  const int right = build(order, lo, hi, centre, mid, end);
   nodes_[id].left = left;
   nodes_[id].right = right;
   return id;

@@ -42,7 +42,9 @@ class ClosestPointTree {
     int begin = 0, end = 0;     // its triangles: tris_[begin, end)
     int left = -1, right = -1;  // children; -1 for a leaf
   };
-  int build(int begin, int end);
+  int build(std::vector<int>& order, const std::vector<Eigen::Vector3d>& lo,
+            const std::vector<Eigen::Vector3d>& hi, const std::vector<Eigen::Vector3d>& centre,
+            int begin, int end);
 
   std::vector<Tri> tris_;    // in tree order
   std::vector<int> slot_;    // row of F -> index in tris_

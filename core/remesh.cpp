@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,26 +47,32 @@ class Remesher {
           C_[3 * f] == C_[3 * f + 2])
         throw Error(ErrorCode::malformed_file,
                     "remesh: face " + std::to_string(f) + " repeats a vertex");
-    // Opposites from the sorted directed edges.
+    // Opposites: each vertex's outgoing half-edges in a compressed list (by half-edge
+    // index); the opposite of a -> b is the one of b's that goes to a.
     const int nh = 3 * nf;
-    std::vector<std::pair<std::uint64_t, int>> key(nh);
-    auto code = [n](int a, int b) {
-      return std::uint64_t(a) * std::uint64_t(n) + std::uint64_t(b);
-    };
-    for (int h = 0; h < nh; ++h) key[h] = {code(C_[h], C_[next(h)]), h};
-    std::sort(key.begin(), key.end());
-    for (int i = 0; i + 1 < nh; ++i)
-      if (key[i].first == key[i + 1].first)
+    std::vector<int> start(n + 1, 0), out(nh);
+    for (int h = 0; h < nh; ++h) ++start[C_[h] + 1];
+    for (int v = 0; v < n; ++v) start[v + 1] += start[v];
+    {
+      std::vector<int> fill(start.begin(), start.end() - 1);
+      for (int h = 0; h < nh; ++h) out[fill[C_[h]]++] = h;
+    }
+    O_.assign(nh, -1);
+    for (int h = 0; h < nh; ++h) {
+      const int a = C_[h], b = C_[next(h)];
+      int found = -1, same = 0;
+      for (int k = start[b]; k < start[b + 1]; ++k)
+        if (C_[next(out[k])] == a) {
+          if (found >= 0) same = 2;
+          found = out[k];
+        }
+      for (int k = start[a]; k < start[a + 1]; ++k) same += C_[next(out[k])] == b;
+      if (same > 1)
         throw Error(ErrorCode::non_manifold,
                     "remesh: an edge is used twice in the same direction (non-manifold or "
                     "inconsistently oriented)");
-    O_.assign(nh, -1);
-    for (int h = 0; h < nh; ++h) {
-      const std::uint64_t want = code(C_[next(h)], C_[h]);
-      auto it = std::lower_bound(key.begin(), key.end(), std::make_pair(want, -1));
-      if (it == key.end() || it->first != want)
-        throw Error(ErrorCode::open_mesh, "remesh: the mesh has boundary edges");
-      O_[h] = it->second;
+      if (found < 0) throw Error(ErrorCode::open_mesh, "remesh: the mesh has boundary edges");
+      O_[h] = found;
     }
     VH_.assign(n, -1);
     deg_.assign(n, 0);
