@@ -1,5 +1,5 @@
 // Times remesh_isotropic() on the pipeline's normalized copy of MESH (best of N runs, wall
-// seconds), optionally after Loop subdivision, and prints the result's quality: vertex
+// and CPU seconds), optionally after Loop subdivision, and prints the result's quality: vertex
 // count, edge lengths over the target L, smallest angles, two-sided distance to the input
 // (in diagonals), volume over the input's, valence-6 share, and a hash of (RV, RF, map).
 // Usage: remesh_bench MESH [target=3000] [runs=3] [loop_levels=0] [iterations=default]
@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -83,10 +84,12 @@ int main(int argc, char** argv) {
   Eigen::MatrixXd RV;
   Eigen::MatrixXi RF;
   Eigen::VectorXi map;
-  double best = HUGE_VAL;
+  double best = HUGE_VAL, best_cpu = HUGE_VAL;
   for (int r = 0; r < runs; ++r) {
-    auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     remesh_isotropic(V, F, RV, RF, map, o);
+    best_cpu = std::min(best_cpu, double(std::clock() - c0) / CLOCKS_PER_SEC);
     best = std::min(best,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
@@ -125,8 +128,9 @@ int main(int argc, char** argv) {
   h = fnv(h, RV.data(), sizeof(double) * RV.size());
   h = fnv(h, RF.data(), sizeof(int) * RF.size());
   h = fnv(h, map.data(), sizeof(int) * map.size());
-  std::printf("%s levels=%d: %ld v -> %ld v (target %d, %d iterations) in %.4f s\n", argv[1],
-              levels, long(V.rows()), long(RV.rows()), o.target_vertices, o.iterations, best);
+  std::printf("%s levels=%d: %ld v -> %ld v (target %d, %d iterations) in %.4f s (CPU %.4f s)\n",
+              argv[1], levels, long(V.rows()), long(RV.rows()), o.target_vertices, o.iterations,
+              best, best_cpu);
   std::printf("  edges/L: min %.3f p1 %.3f median %.3f p99 %.3f max %.3f; in [0.6,1.4]: %.2f%%\n",
               len.front(), len[len.size() / 100], len[len.size() / 2], len[len.size() * 99 / 100],
               len.back(), 100.0 * in_band / len.size());

@@ -541,6 +541,75 @@ void nearest_agreeing(const Eigen::MatrixXd& V, const std::vector<Vec3>& N,
   }
 }
 
+double signed_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  double s = 0;
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    s += a.dot(b.cross(c));
+  }
+  return s / 6;
+}
+
+// G: F with faces flipped so that each edge runs both ways (breadth first from the first
+// face of each connected piece). Returns whether any face was flipped. Throws
+// Error(open_mesh) for a boundary edge, Error(non_manifold) for an edge of more than two
+// faces or a non-orientable surface.
+bool orient_faces(int n, const Eigen::MatrixXi& F, Eigen::MatrixXi& G) {
+  const int nf = int(F.rows());
+  G = F;
+  std::vector<int> start(n + 1, 0), faces(3 * size_t(nf));
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) ++start[F(f, k) + 1];
+  for (int v = 0; v < n; ++v) start[v + 1] += start[v];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) faces[fill[F(f, k)]++] = f;
+  }
+  auto has = [&](int f, int v) { return G(f, 0) == v || G(f, 1) == v || G(f, 2) == v; };
+  auto runs = [&](int f, int a, int b) {  // face f has the directed edge a -> b
+    for (int k = 0; k < 3; ++k)
+      if (G(f, k) == a && G(f, (k + 1) % 3) == b) return true;
+    return false;
+  };
+  std::vector<char> seen(nf, 0);
+  std::vector<int> queue;
+  bool flipped = false;
+  for (int seed = 0; seed < nf; ++seed) {
+    if (seen[seed]) continue;
+    seen[seed] = 1;
+    queue.assign(1, seed);
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const int f = queue[q];
+      for (int k = 0; k < 3; ++k) {
+        const int a = G(f, k), b = G(f, (k + 1) % 3);
+        int other = -1, count = 0;
+        for (int i = start[a]; i < start[a + 1]; ++i) {
+          const int g = faces[i];
+          if (g != f && has(g, b)) {
+            other = g;
+            ++count;
+          }
+        }
+        if (count == 0) throw Error(ErrorCode::open_mesh, "remesh: the mesh has boundary edges");
+        if (count > 1)
+          throw Error(ErrorCode::non_manifold, "remesh: an edge has more than two faces");
+        if (!seen[other]) {
+          seen[other] = 1;
+          if (runs(other, a, b)) {
+            std::swap(G(other, 1), G(other, 2));
+            flipped = true;
+          }
+          queue.push_back(other);
+        } else if (runs(other, a, b)) {
+          throw Error(ErrorCode::non_manifold, "remesh: the surface is not orientable");
+        }
+      }
+    }
+  }
+  return flipped;
+}
+
 }  // namespace
 
 void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& RV,
@@ -553,16 +622,26 @@ void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen:
   if (F.rows() < 4 || V.rows() < 4)
     throw Error(ErrorCode::empty_mesh, "remesh: the mesh has fewer than 4 faces");
   if (!V.allFinite()) throw Error(ErrorCode::non_finite, "remesh: non-finite coordinates");
+  for (int f = 0; f < F.rows(); ++f) {
+    if ((F.row(f).array() < 0).any() || (F.row(f).array() >= V.rows()).any())
+      throw Error(ErrorCode::malformed_file,
+                  "remesh: face " + std::to_string(f) + " has a vertex index out of range");
+    if (F(f, 0) == F(f, 1) || F(f, 1) == F(f, 2) || F(f, 0) == F(f, 2))
+      throw Error(ErrorCode::malformed_file,
+                  "remesh: face " + std::to_string(f) + " repeats a vertex");
+  }
   double area = 0;
   for (int f = 0; f < F.rows(); ++f) {
-    if ((F.row(f).array() < 0).any() || (F.row(f).array() >= V.rows()).any()) continue;
     const Vec3 a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
     area += 0.5 * (b - a).cross(c - a).norm();
   }
   if (!(area > 0)) throw Error(ErrorCode::empty_mesh, "remesh: the surface has no area");
   progress.report("remesh", 0.0);
-  const ClosestPointTree tree(V, F);
-  Remesher r(V, F, tree);
+  Eigen::MatrixXi G;
+  const bool reoriented = orient_faces(int(V.rows()), F, G);
+  if (reoriented && signed_volume(V, G) < 0) G.col(1).swap(G.col(2));
+  const ClosestPointTree tree(V, G);
+  Remesher r(V, G, tree);
   const double L = std::sqrt(2 * area / (std::sqrt(3.0) * options.target_vertices));
   r.set_length(L);
   double L_now = L;
@@ -578,7 +657,7 @@ void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen:
   }
   if (options.keep_volume) r.offset_for_volume(0.08 * L_now);
   r.output(RV, RF);
-  nearest_agreeing(V, vertex_normals(V, F), RV, vertex_normals(RV, RF), L, 3 * L, map);
+  nearest_agreeing(V, vertex_normals(V, G), RV, vertex_normals(RV, RF), L, 3 * L, map);
   progress.report("remesh", 1.0);
 }
 

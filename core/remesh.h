@@ -24,8 +24,8 @@ struct RemeshOptions {
 };
 
 // Remeshes (V, F) into a mesh of nearly equilateral triangles with edges of about L.
-// @param[in]  V    #V by 3 positions of a closed, manifold, consistently oriented mesh (the
-//                  pipeline passes a unit-diagonal one)
+// @param[in]  V    #V by 3 positions of a closed, manifold mesh (the pipeline passes a
+//                  unit-diagonal one)
 // @param[in]  F    #F by 3 triangles over V
 // @param[out] RV   #RV by 3 positions on the input surface (within 0.08 L with keep_volume)
 // @param[out] RF   #RF by 3 triangles over RV: closed, manifold, same genus and orientation
@@ -34,7 +34,9 @@ struct RemeshOptions {
 //                  sheet where two parts touch; the plain nearest when none is near
 // Progress stage: "remesh". Deterministic. Throws Error(invalid_options) for options out of
 // range, Error(empty_mesh) for fewer than 4 faces, Error(malformed_file) for bad indices,
-// Error(open_mesh) or Error(non_manifold) for input that is not a closed oriented manifold.
+// Error(open_mesh) for boundary edges, Error(non_manifold) for an edge of more than two faces,
+// a vertex with more than one fan or a non-orientable surface. Inconsistently oriented input
+// is reoriented first (outward, by the signed volume); consistent input keeps its orientation.
 void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& RV,
                       Eigen::MatrixXi& RF, Eigen::VectorXi& map, const RemeshOptions& options = {},
                       const Progress& progress = {});

@@ -302,6 +302,28 @@ TEST(Remesh, SmallTargetsKeepTopology) {
   EXPECT_TRUE(diagnose_remeshed(r.V, r.F).closed_manifold());
 }
 
+// Faces flipped at random (intake reports inconsistent orientation but lets it through):
+// the result is consistently oriented, outward.
+TEST(Remesh, InconsistentOrientationIsFixed) {
+  Input in = load("knot1.off");
+  const double before = volume(in.V, in.F);
+  for (int f = 0; f < in.F.rows(); f += 3) std::swap(in.F(f, 1), in.F(f, 2));
+  ASSERT_FALSE(diagnose_remeshed(in.V, in.F).orientation_consistent);
+  const Result r = remesh(in, 1000);
+  const Diagnostics d = diagnose_remeshed(r.V, r.F);
+  EXPECT_TRUE(d.closed_manifold());
+  EXPECT_TRUE(d.orientation_consistent);
+  EXPECT_EQ(d.genus, std::vector<int>{1});
+  EXPECT_NEAR(volume(r.V, r.F) / before, 1.0, 0.02);
+  Input cube;
+  const Mesh m = read_mesh_file(test::mesh_path("hard/cube-shuffled.off").string());
+  cube.V = m.V;
+  cube.F = m.F;
+  const Result c = remesh(cube, 500);
+  EXPECT_TRUE(diagnose_remeshed(c.V, c.F).orientation_consistent);
+  EXPECT_GT(volume(c.V, c.F), 0);
+}
+
 TEST(Remesh, CancelThrows) {
   const Input in = load("hand.off");
   std::atomic<bool> cancel{false};
@@ -347,9 +369,12 @@ TEST(Remesh, RejectsBadInput) {
   EXPECT_EQ(code(oct.V, oct.F, bad), ErrorCode::invalid_options);
   const Eigen::MatrixXi open = oct.F.topRows(7);
   EXPECT_EQ(code(oct.V, open, {}), ErrorCode::open_mesh);
-  Eigen::MatrixXi flipped = oct.F;
-  std::swap(flipped(0, 0), flipped(0, 1));
-  EXPECT_EQ(code(oct.V, flipped, {}), ErrorCode::non_manifold);
+  // Two tetrahedra sharing the edge (0, 1): four faces at one edge.
+  Eigen::MatrixXd TV(6, 3);
+  TV << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, -1, 0, 0, 0, -1;
+  Eigen::MatrixXi TF(8, 3);
+  TF << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 1, 4, 0, 5, 1, 0, 4, 5, 1, 5, 4;
+  EXPECT_EQ(code(TV, TF, {}), ErrorCode::non_manifold);
   Eigen::MatrixXi out_of_range = oct.F;
   out_of_range(3, 2) = 6;
   EXPECT_EQ(code(oct.V, out_of_range, {}), ErrorCode::malformed_file);
