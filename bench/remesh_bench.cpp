@@ -3,6 +3,7 @@
 // count, edge lengths over the target L, smallest angles, two-sided distance to the input
 // (in diagonals), volume over the input's, valence-6 share, and a hash of (RV, RF, map).
 // Usage: remesh_bench MESH [target=3000] [runs=3] [loop_levels=0] [iterations=default]
+//                     [adaptive=0]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -66,7 +67,8 @@ void distances(const Eigen::MatrixXd& P, const Eigen::MatrixXd& V, const Eigen::
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: remesh_bench MESH [target] [runs] [loop_levels] [iterations]\n");
+    std::fprintf(
+        stderr, "usage: remesh_bench MESH [target] [runs] [loop_levels] [iterations] [adaptive]\n");
     return 2;
   }
   Mesh m = read_mesh_file(argv[1]);
@@ -75,6 +77,8 @@ int main(int argc, char** argv) {
   const int runs = argc > 3 ? std::atoi(argv[3]) : 3;
   const int levels = argc > 4 ? std::atoi(argv[4]) : 0;
   if (argc > 5) o.iterations = std::atoi(argv[5]);
+  if (argc > 6) o.adaptive = std::atof(argv[6]);
+  if (argc > 7) o.max_error = std::atof(argv[7]);
   Eigen::MatrixXd V = m.V;
   Eigen::MatrixXi F = m.F;
   if (levels > 0) loop_subdivide(m.V, m.F, SubdivideOptions{levels}, V, F);

@@ -95,16 +95,63 @@ class Remesher {
       ++alive_;
     }
     tri_.assign(n, -1);
+    s_.assign(n, 1.0);
     for (int v = 0; v < n; ++v)
       if (VH_[v] >= 0) tri_[v] = VH_[v] / 3;
   }
 
-  void set_length(double L) {
+  void set_length(double L, double max_error) {
     L_ = L;
+    max_error2_ = max_error * L * max_error * L;
     hi2_ = (4.0 / 3.0 * L) * (4.0 / 3.0 * L);
     lo2_ = (4.0 / 5.0 * L) * (4.0 / 5.0 * L);
   }
   int vertices() const { return alive_; }
+
+  // Curvature-adaptive scales: at each vertex the largest normal curvature k along its
+  // edges (2 |n . e| / |e|^2), measured on the current mesh (the input in the first round,
+  // then at the scale of L whatever the input's resolution), gives the edge length
+  // L min(1, sqrt(c / (k L))), at least min_scale L; two rounds of averaging with the
+  // neighbours grade the change.
+  void update_scales(double c, double min_scale) {
+    const int n = int(P_.size()), nf = int(C_.size() / 3);
+    std::vector<Vec3> N(n, Vec3::Zero());
+    for (int f = 0; f < nf; ++f) {
+      if (C_[3 * f] < 0) continue;
+      const int a = C_[3 * f], b = C_[3 * f + 1], cc = C_[3 * f + 2];
+      const Vec3 nn = (P_[b] - P_[a]).cross(P_[cc] - P_[a]);
+      for (int v : {a, b, cc}) N[v] += nn;
+    }
+    std::vector<double> t(n, 1.0);
+    for (int v = 0; v < n; ++v) {
+      if (VH_[v] < 0) continue;
+      const double ln = N[v].norm();
+      if (!(ln > 0)) continue;
+      double k = 0;
+      int e = VH_[v];
+      do {
+        const Vec3 d = P_[C_[next(e)]] - P_[v];
+        const double l2 = d.squaredNorm();
+        if (l2 > 0) k = std::max(k, 2 * std::abs(N[v].dot(d)) / (ln * l2));
+        e = O_[prev(e)];
+      } while (e != VH_[v]);
+      t[v] = k * L_ > c ? std::max(min_scale, std::sqrt(c / (k * L_))) : 1.0;
+    }
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int v = 0; v < n; ++v) {
+        if (VH_[v] < 0) continue;
+        double sum = 0;
+        int cnt = 0, e = VH_[v];
+        do {
+          sum += t[C_[next(e)]];
+          ++cnt;
+          e = O_[prev(e)];
+        } while (e != VH_[v]);
+        s_[v] = 0.5 * (t[v] + sum / cnt);
+      }
+      t = s_;
+    }
+  }
 
   // One Botsch-Kobbelt round.
   void round() {
@@ -164,6 +211,9 @@ class Remesher {
     O_[b] = a;
   }
   bool dead(int h) const { return C_[h] < 0; }
+  static double sq(double x) { return x * x; }
+  // The squared scale of edge (a, b): its target length over L, squared.
+  double scale2(int a, int b) const { return sq(0.5 * (s_[a] + s_[b])); }
 
   // Splits the edge of half-edge h at its midpoint.
   void split(int h) {
@@ -173,6 +223,7 @@ class Remesher {
     const int m = int(P_.size());
     P_.push_back(0.5 * (P_[a] + P_[b]));
     tri_.push_back(tri_[a]);
+    s_.push_back(0.5 * (s_[a] + s_[b]));
     VH_.push_back(-1);
     deg_.push_back(4);
     const int k = int(C_.size());
@@ -214,7 +265,7 @@ class Remesher {
       for (int h = 0; h < int(C_.size()); ++h) {
         if (dead(h) || O_[h] < h) continue;
         const double l2 = (P_[C_[h]] - P_[C_[next(h)]]).squaredNorm();
-        if (l2 > hi2_) todo.push_back({-l2, {C_[h], C_[next(h)]}});
+        if (l2 > hi2_ * scale2(C_[h], C_[next(h)])) todo.push_back({-l2, {C_[h], C_[next(h)]}});
       }
       if (todo.empty()) break;
       std::sort(todo.begin(), todo.end());
@@ -234,6 +285,7 @@ class Remesher {
     const int a = C_[h], b = C_[hn], c = C_[hp], d = C_[gp];
     const int f1 = h / 3, f2 = g / 3;
     const Vec3 p = 0.5 * (P_[a] + P_[b]);
+    const double sp = std::min(s_[a], s_[b]);  // the merged vertex's scale
     // Link condition: a and b share exactly the neighbours c and d.
     ++epoch_;
     if (mark_.size() < P_.size()) mark_.resize(P_.size(), 0);
@@ -241,7 +293,7 @@ class Remesher {
     do {
       const int w = C_[next(e)];
       mark_[w] = epoch_;
-      if ((P_[w] - p).squaredNorm() > hi2_ && w != b) return false;
+      if ((P_[w] - p).squaredNorm() > hi2_ * sq(0.5 * (sp + s_[w])) && w != b) return false;
       e = O_[prev(e)];
     } while (e != VH_[a]);
     int common = 0;
@@ -249,10 +301,19 @@ class Remesher {
     do {
       const int w = C_[next(e)];
       if (w != a && mark_[w] == epoch_) ++common;
-      if ((P_[w] - p).squaredNorm() > hi2_ && w != a) return false;
+      if ((P_[w] - p).squaredNorm() > hi2_ * sq(0.5 * (sp + s_[w])) && w != a) return false;
       e = O_[prev(e)];
     } while (e != VH_[b]);
     if (common != 2 || c == d) return false;
+    // The midpoint stays near the input: an edge across a thin part (a finger's two sides)
+    // is not collapsed into its inside.
+    if (max_error2_ > 0) {
+      Vec3 q;
+      int face = -1;
+      if (tree_.closest(p, q, face, nullptr, tri_[a], max_error2_ * sp * sp) >=
+          max_error2_ * sp * sp)
+        return false;
+    }
     // Faces around a and b other than f1, f2 keep their orientation and shape.
     for (int x : {a, b}) {
       e = VH_[x];
@@ -264,7 +325,7 @@ class Remesher {
           const Vec3 n0 = (q1 - P_[x]).cross(q2 - P_[x]);
           const Vec3 n1 = (q1 - p).cross(q2 - p);
           const double l0 = n0.norm(), l1 = n1.norm();
-          if (!(l1 > 1e-3 * L_ * L_)) return false;
+          if (!(l1 > 1e-3 * L_ * L_ * sp * sp)) return false;
           if (n0.dot(n1) < 0.5 * l0 * l1) return false;
         }
         e = O_[prev(e)];
@@ -293,6 +354,7 @@ class Remesher {
     --deg_[c];
     --deg_[d];
     P_[b] = p;
+    s_[b] = sp;
     --alive_;
     return true;
   }
@@ -300,7 +362,8 @@ class Remesher {
   void collapse_short() {
     for (int h = 0; h < int(C_.size()); ++h) {
       if (dead(h) || O_[h] < h) continue;
-      if ((P_[C_[h]] - P_[C_[next(h)]]).squaredNorm() < lo2_) try_collapse(h);
+      if ((P_[C_[h]] - P_[C_[next(h)]]).squaredNorm() < lo2_ * scale2(C_[h], C_[next(h)]))
+        try_collapse(h);
     }
   }
 
@@ -331,7 +394,8 @@ class Remesher {
       const Vec3 old = (pb - pa).cross(pc - pa) + (pa - pb).cross(pd - pb);
       const Vec3 n1 = (pc - pd).cross(pa - pd), n2 = (pd - pc).cross(pb - pc);
       const double l1 = n1.norm(), l2 = n2.norm();
-      if (!(l1 > 1e-3 * L_ * L_) || !(l2 > 1e-3 * L_ * L_)) continue;
+      const double tiny = 1e-3 * L_ * L_ * scale2(a, b);
+      if (!(l1 > tiny) || !(l2 > tiny)) continue;
       if (n1.dot(n2) < 0.5 * l1 * l2 || n1.dot(old) <= 0 || n2.dot(old) <= 0) continue;
       const int o_bc = O_[hn], o_ca = O_[hp], o_ad = O_[gn], o_db = O_[gp];
       C_[h] = d;
@@ -423,12 +487,14 @@ class Remesher {
     auto hnew = [&](int h) { return 3 * fnew[h / 3] + h % 3; };
     std::vector<Vec3> P(m);
     std::vector<int> VH(m), deg(m), tri(m);
+    std::vector<double> sc(m);
     for (int v = 0; v < n; ++v)
       if (vnew[v] >= 0) {
         P[vnew[v]] = P_[v];
         VH[vnew[v]] = hnew(VH_[v]);
         deg[vnew[v]] = deg_[v];
         tri[vnew[v]] = tri_[v];
+        sc[vnew[v]] = s_[v];
       }
     std::vector<int> C(3 * size_t(mf)), O(3 * size_t(mf));
     for (int f = 0; f < nf; ++f)
@@ -441,6 +507,7 @@ class Remesher {
     VH_.swap(VH);
     deg_.swap(deg);
     tri_.swap(tri);
+    s_.swap(sc);
     C_.swap(C);
     O_.swap(O);
   }
@@ -450,12 +517,13 @@ class Remesher {
   std::vector<int> C_, O_;     // corner -> vertex (-1: deleted face), opposite half-edge
   std::vector<int> VH_, deg_;  // an outgoing half-edge (-1: deleted vertex), valence
   std::vector<int> tri_;       // the input triangle each vertex was last projected to
+  std::vector<double> s_;      // each vertex's target edge length over L (1 unless adaptive)
   std::vector<unsigned> mark_;
   std::vector<Vec3> normal_;
   std::vector<double> area_;
   unsigned epoch_ = 0;
   int alive_ = 0;
-  double L_ = 0, hi2_ = 0, lo2_ = 0;
+  double L_ = 0, hi2_ = 0, lo2_ = 0, max_error2_ = 0;
 };
 
 // Unit area-weighted vertex normals (zero where undefined).
@@ -619,6 +687,10 @@ void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen:
     throw Error(ErrorCode::invalid_options, "remesh: target_vertices must be at least 4");
   if (options.iterations < 1 || options.iterations > 100)
     throw Error(ErrorCode::invalid_options, "remesh: iterations must be in 1..100");
+  if (!(options.adaptive >= 0) || !(options.min_scale > 0 && options.min_scale <= 1) ||
+      !(options.max_error >= 0))
+    throw Error(ErrorCode::invalid_options,
+                "remesh: adaptive and max_error must be at least 0, min_scale in (0, 1]");
   if (F.rows() < 4 || V.rows() < 4)
     throw Error(ErrorCode::empty_mesh, "remesh: the mesh has fewer than 4 faces");
   if (!V.allFinite()) throw Error(ErrorCode::non_finite, "remesh: non-finite coordinates");
@@ -643,15 +715,16 @@ void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen:
   const ClosestPointTree tree(V, G);
   Remesher r(V, G, tree);
   const double L = std::sqrt(2 * area / (std::sqrt(3.0) * options.target_vertices));
-  r.set_length(L);
+  r.set_length(L, options.max_error);
   double L_now = L;
   for (int it = 0; it < options.iterations; ++it) {
+    if (options.adaptive > 0) r.update_scales(options.adaptive, options.min_scale);
     r.round();
     // The count comes out a few percent low (edges average slightly over L, thin parts
     // lose area): rescale L toward the target count, but not in the last two rounds.
     if (it + 2 < options.iterations) {
       L_now *= std::sqrt(double(r.vertices()) / options.target_vertices);
-      r.set_length(L_now);
+      r.set_length(L_now, options.max_error);
     }
     progress.report("remesh", double(it + 1) / (options.iterations + 1));
   }

@@ -21,6 +21,18 @@ struct RemeshOptions {
   // faces' centroids and the input (at most 0.08 L): vertices exactly on the surface leave
   // convex parts' faces inside it and lose about 1.5% of the volume at 3000 vertices.
   bool keep_volume = true;
+  // Curvature adaptivity c (0: isotropic, as by default). Where the largest normal
+  // curvature k (measured on the current mesh each round, on the input in the first)
+  // exceeds c / L, edges aim at L sqrt(c / (k L)) instead of L, down to min_scale L; the
+  // count feedback then lengthens L elsewhere. Measured on man.off at 3000 vertices with
+  // c = 0.4: input -> output distance 0.021 instead of 0.035 diagonals (fingers keep more
+  // of their shape), smallest angle 3 instead of 12 degrees. c >= 0, min_scale in (0, 1].
+  double adaptive = 0;
+  double min_scale = 0.3;
+  // A collapse is refused when the merged vertex (the edge's midpoint) would lie farther
+  // than max_error L from the input (0: no check), so that an edge across a thin part is
+  // not collapsed into its inside (man.off: 0.042 -> 0.035 diagonals input -> output).
+  double max_error = 0.1;
 };
 
 // Remeshes (V, F) into a mesh of nearly equilateral triangles with edges of about L.

@@ -123,12 +123,11 @@ struct Case {
   double map_agree;      // least share mapped to a vertex whose normal agrees
 };
 
-// Measured (8 iterations, target 3000), input -> output max / p99: elephant 0.015 / 0.009,
-// its subdivision 0.017 / 0.008, hand 0.020 / 0.008, knot1 0.0016 / 0.0013, man 0.042 /
-// 0.030: at L ~ 0.014 the man's fingers are thinner than one edge and merge into a paddle.
-// The map's farthest vertex: 1.0-1.2 L, 0.65 L on knot1, 3.1 L at the man's fingers, where
-// 95.4% of the vertices map within 1.5 L and 99.5% to a vertex whose normal agrees (100%
-// on the others).
+// Measured (defaults, target 3000), input -> output max / p99: elephant 0.014 / 0.007, its
+// subdivision 0.017 / 0.007, hand 0.021 / 0.008, knot1 0.0016 / 0.0013, man 0.035 / 0.024:
+// at L ~ 0.014 the man's fingers are about one edge thick and partly merge into a paddle
+// (0.042 / 0.030 without RemeshOptions::max_error; see Remesh.AdaptiveKeepsFingers).
+// The map's farthest vertex: 1.0-1.2 L, 0.65 L on knot1, 3.0 L at the man's fingers.
 const Case kCases[] = {
     {"elephant.off", 0, 0.025, 0.013, 1.5, 1.0, 1.0},
     {"elephant.off", 1, 0.025, 0.013, 1.5, 1.0, 1.0},
@@ -190,7 +189,8 @@ TEST(Remesh, QualityOnSharedMeshes) {
     EXPECT_GT(volume(r.V, r.F), 0);  // still outward
     // Count: measured 2954 (man) .. 3018 (hand).
     EXPECT_NEAR(double(r.V.rows()), 3000.0, 300.0);
-    // Edges: measured 99.9% or more within [0.6 L, 1.4 L], all within [0.46 L, 1.7 L].
+    // Edges: measured 99.9% or more within [0.6 L, 1.4 L], all within [0.54 L, 1.52 L]
+    // but on the man, whose shortest (0.20 L) run across fingers (max_error keeps them).
     int edges = 0, in_band = 0;
     double lmin = HUGE_VAL, lmax = 0;
     int below5 = 0, below10 = 0;
@@ -213,9 +213,9 @@ TEST(Remesh, QualityOnSharedMeshes) {
       below10 += amin < 10;
     }
     EXPECT_GE(double(in_band), 0.97 * edges);
-    EXPECT_GT(lmin, 0.3);
+    EXPECT_GT(lmin, 0.12);
     EXPECT_LT(lmax, 2.0);
-    // Angles: measured smallest 18 degrees (man), none below 10.
+    // Angles: measured smallest 12 degrees (man), 24 or more on the others.
     EXPECT_EQ(below5, 0);
     EXPECT_LE(below10, r.F.rows() / 1000);
     // Two-sided closeness. Output -> input: measured at most 0.0014 (the volume offset,
@@ -273,6 +273,36 @@ TEST(Remesh, ShapeNotResolution) {
   EXPECT_LT(percentile(ba, 0.99), 0.005);
   EXPECT_LT(distances(a.V, fine.V, fine.F).back(), 0.005);
   EXPECT_LT(distances(b.V, coarse.V, coarse.F).back(), 0.005);
+}
+
+// Curvature-adaptive sizing (an option, off by default): the man's fingers keep more of their
+// shape. Measured with adaptive 0.4: input -> output 0.021 (0.035 without), 2997 vertices,
+// smallest angle 3.1 degrees (one face below 5, six below 10), edges from 0.06 L to 1.8 L.
+TEST(Remesh, AdaptiveKeepsFingers) {
+  const Input in = load("man.off");
+  RemeshOptions o;
+  o.adaptive = 0.4;
+  Result r;
+  remesh_isotropic(in.V, in.F, r.V, r.F, r.map, o);
+  const Diagnostics d = diagnose_remeshed(r.V, r.F);
+  EXPECT_TRUE(d.closed_manifold());
+  EXPECT_TRUE(d.orientation_consistent);
+  EXPECT_EQ(d.genus, std::vector<int>{0});
+  EXPECT_NEAR(double(r.V.rows()), 3000.0, 300.0);
+  const std::vector<double> in_out = distances(in.V, r.V, r.F);
+  std::printf("man adaptive 0.4: %d v, in->out %.5f (p99 %.5f)\n", int(r.V.rows()), in_out.back(),
+              percentile(in_out, 0.99));
+  EXPECT_LT(in_out.back(), 0.03);
+  EXPECT_LT(distances(r.V, in.V, in.F).back(), 0.002);
+  EXPECT_NEAR(volume(r.V, r.F) / volume(in.V, in.F), 1.0, 0.01);
+  int thin = 0;
+  for (int f = 0; f < r.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = r.V.row(r.F(f, k)), b = r.V.row(r.F(f, (k + 1) % 3)),
+                            c = r.V.row(r.F(f, (k + 2) % 3));
+      thin += (b - a).normalized().dot((c - a).normalized()) > std::cos(5 * M_PI / 180);
+    }
+  EXPECT_LE(thin, 2);
 }
 
 TEST(Remesh, Deterministic) {
@@ -366,6 +396,12 @@ TEST(Remesh, RejectsBadInput) {
   EXPECT_EQ(code(oct.V, oct.F, bad), ErrorCode::invalid_options);
   bad = {};
   bad.iterations = 0;
+  EXPECT_EQ(code(oct.V, oct.F, bad), ErrorCode::invalid_options);
+  bad = {};
+  bad.min_scale = 0;
+  EXPECT_EQ(code(oct.V, oct.F, bad), ErrorCode::invalid_options);
+  bad = {};
+  bad.adaptive = -1;
   EXPECT_EQ(code(oct.V, oct.F, bad), ErrorCode::invalid_options);
   const Eigen::MatrixXi open = oct.F.topRows(7);
   EXPECT_EQ(code(oct.V, open, {}), ErrorCode::open_mesh);
