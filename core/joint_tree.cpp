@@ -111,7 +111,8 @@ bool protrudes(const Tree& t, int top, int leaf, const std::vector<int>& path, d
   return thick > 0 && twig_ext - top_ext >= radii * thick;
 }
 
-void prune_twigs(Tree& t, double prune_radii, double reach_radii, double protrude_radii) {
+void prune_twigs(Tree& t, double prune_radii, double reach_radii, double protrude_radii,
+                 double keep_length) {
   while (true) {
     int best_leaf = -1, best_top = -1;
     double best_ratio = std::numeric_limits<double>::infinity();
@@ -126,7 +127,7 @@ void prune_twigs(Tree& t, double prune_radii, double reach_radii, double protrud
       if (t.num_children(top) < 2 && top != t.root) continue;
       if (top == t.root && t.num_children(top) < 2) continue;
       double ratio = length / std::max(t.radius[top], 1e-300);
-      if (ratio >= prune_radii || ratio >= best_ratio) continue;
+      if (ratio >= prune_radii || ratio >= best_ratio || length >= keep_length) continue;
       std::vector<int> path;
       chain_top(t, leaf, length, &path);
       double far = reach(t, path, t.pos[top]) / std::max(t.radius[top], 1e-300);
@@ -312,9 +313,11 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
     }
   }
   t.points = &stats.points;
-  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii, opt.prune_protrude_radii);
+  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii, opt.prune_protrude_radii,
+              opt.prune_keep_length);
   merge_branch_points(t, opt.merge_radii);
-  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii, opt.prune_protrude_radii);
+  prune_twigs(t, opt.prune_radii, opt.prune_reach_radii, opt.prune_protrude_radii,
+              opt.prune_keep_length);
 
   // Chains between key nodes become bones: keep bends, split long stretches.
   const double detail = std::clamp(opt.detail, 0.0, 1.0);

@@ -168,10 +168,9 @@ TEST(Contraction, ShrinksAreaAndVolume) {
 
 // ---- the joint tree on every character ----
 
-// DISABLED: measured failure: hand.off (a fist) gives 4 joints: the contraction stops
-// after 5 iterations with the fingers and thumb pulled into the palm (6 curve nodes);
-// man 33, homer 15, elephant 35, camel 48 pass.
-TEST(Skeleton, DISABLED_OneTreeWithEightToEightyJoints) {
+// hand.off (a fist) has 8: its curve skeleton has 6 nodes, and its long twigs are kept
+// by prune_keep_length (4 joints before).
+TEST(Skeleton, OneTreeWithEightToEightyJoints) {
   for (const char* name : kCharacters) {
     const Skeleton& s = rig_of(name).skeleton;
     SCOPED_TRACE(name);
