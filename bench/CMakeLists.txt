@@ -29,3 +29,7 @@ target_link_libraries(decimate_bench PRIVATE meshrig_core)
 # Isotropic remeshing alone: time and the result's quality.
 add_executable(remesh_bench remesh_bench.cpp)
 target_link_libraries(remesh_bench PRIVATE meshrig_core)
+# Skeleton stability: distance moved under tiny input jitter and one Loop subdivision.
+add_executable(stability_bench stability_bench.cpp)
+target_link_libraries(stability_bench PRIVATE meshrig_core)
+target_compile_definitions(stability_bench PRIVATE MESHRIG_SHARED_DIR="${MESHRIG_SHARED_DIR}")

@@ -14,11 +14,11 @@ using meshrig::test::sh_quote;
 
 namespace {
 // Beside the meshrig binary's build tree: build/bench/meshrig_bench.
-fs::path bench_bin() {
+fs::path bench_bin(const std::string& name = "meshrig_bench") {
   const fs::path dir = meshrig::test::meshrig_bin().parent_path();
-  for (const fs::path& p : {dir / "bench" / "meshrig_bench", dir.parent_path() / "bench" / "meshrig_bench"})
+  for (const fs::path& p : {dir / "bench" / name, dir.parent_path() / "bench" / name})
     if (fs::exists(p)) return p;
-  return dir / "bench" / "meshrig_bench";
+  return dir / "bench" / name;
 }
 }  // namespace
 
@@ -26,11 +26,13 @@ TEST(BenchSmoke, SuiteOnElephantWritesTableJsonAndPlot) {
   if (!fs::exists(bench_bin())) GTEST_SKIP() << "meshrig_bench not built (MESHRIG_BUILD_BENCH=OFF)";
   meshrig::test::TempDir tmp;
   const auto out = tmp.path() / "results";
-  auto r = run(sh_quote(bench_bin().string()) + " suite --meshes 'elephant:0,1' --no-cgal --repeat 1 --format off" +
-               " --out " + sh_quote(out.string()) + " --data " + sh_quote((tmp.path() / "data").string()) +
+  auto r = run(sh_quote(bench_bin().string()) +
+               " suite --meshes 'elephant:0,1' --no-cgal --repeat 1 --format off" + " --out " +
+               sh_quote(out.string()) + " --data " + sh_quote((tmp.path() / "data").string()) +
                " --shared " + sh_quote(meshrig::test::shared_dir().string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"latest.md", "latest.json", "latest.svg"}) ASSERT_TRUE(fs::exists(out / f)) << f;
+  for (const char* f : {"latest.md", "latest.json", "latest.svg"})
+    ASSERT_TRUE(fs::exists(out / f)) << f;
   const auto doc = nlohmann::json::parse(meshrig::test::read_file(out / "latest.json"));
   ASSERT_EQ(doc["results"].size(), 2u);
   const auto& base = doc["results"][0];
@@ -46,7 +48,8 @@ TEST(BenchSmoke, SuiteOnElephantWritesTableJsonAndPlot) {
     auto x = run("xmllint --noout " + sh_quote((out / "latest.svg").string()));
     EXPECT_EQ(x.exit_code, 0) << x.err;
   }
-  if (base.contains("error") && base["error"].get<std::string>().find("not built yet") != std::string::npos)
+  if (base.contains("error") &&
+      base["error"].get<std::string>().find("not built yet") != std::string::npos)
     GTEST_SKIP() << "pipeline not on main yet: " << base["error"];
   ASSERT_TRUE(base.contains("total_seconds")) << base.dump();
   EXPECT_GT(base["total_seconds"].get<double>(), 0.0);
@@ -59,4 +62,25 @@ TEST(BenchSmoke, SuiteOnElephantWritesTableJsonAndPlot) {
   EXPECT_GT(base["quality"]["joints"].get<int>(), 1);
   EXPECT_GT(base["quality"]["inside_fraction"].get<double>(), 0.5);
   EXPECT_GT(base["output_bytes"]["glb"].get<long>(), 2775 * 12);
+}
+
+// The stability benchmark on the hand: the mesh as read is at distance 0 from itself, and
+// every variant (four jitters, one subdivision) gets a row with a finite distance.
+TEST(BenchSmoke, StabilityOnHandPrintsEveryVariant) {
+  const fs::path bin = bench_bin("stability_bench");
+  if (!fs::exists(bin)) GTEST_SKIP() << "stability_bench not built (MESHRIG_BUILD_BENCH=OFF)";
+  auto r =
+      run(sh_quote(bin.string()) + " " + sh_quote(meshrig::test::mesh_path("hand.off").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const size_t as_read = r.out.find("| hand.off | as read |");
+  ASSERT_NE(as_read, std::string::npos) << r.out;
+  const std::string line = r.out.substr(as_read, r.out.find('\n', as_read) - as_read);
+  EXPECT_NE(line.find("| 0.000 | 0.000 |"), std::string::npos) << line;
+  int rows = 0;
+  for (size_t at = r.out.find("| hand.off |"); at != std::string::npos;
+       at = r.out.find("| hand.off |", at + 1))
+    ++rows;
+  EXPECT_EQ(rows, 6) << r.out;
+  EXPECT_NE(r.out.find("| hand.off | Loop x1 |"), std::string::npos);
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
 }

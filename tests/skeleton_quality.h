@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <queue>
 #include <string>
@@ -34,6 +35,33 @@ inline std::vector<int> leaves(const Skeleton& s) {
   for (size_t j = 0; j < s.joints.size(); ++j)
     if (nchild[j] == 0) out.push_back(int(j));
   return out;
+}
+
+// Joint positions: all, or only the joints listed in `only`.
+inline std::vector<Eigen::Vector3d> positions(const Skeleton& s,
+                                              const std::vector<int>* only = nullptr) {
+  std::vector<Eigen::Vector3d> out;
+  if (only)
+    for (int j : *only) out.push_back(s.joints[j].position);
+  else
+    for (const auto& j : s.joints) out.push_back(j.position);
+  return out;
+}
+
+// Symmetric Hausdorff distance between two point sets (0 when both are empty).
+inline double hausdorff(const std::vector<Eigen::Vector3d>& a,
+                        const std::vector<Eigen::Vector3d>& b) {
+  auto one_sided = [](const std::vector<Eigen::Vector3d>& x,
+                      const std::vector<Eigen::Vector3d>& y) {
+    double worst = 0;
+    for (const auto& p : x) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& q : y) best = std::min(best, (p - q).norm());
+      worst = std::max(worst, best);
+    }
+    return worst;
+  };
+  return std::max(one_sided(a, b), one_sided(b, a));
 }
 
 // Extremities a rigger expects, as points taken from the mesh by rules written here
@@ -237,9 +265,9 @@ inline std::vector<Extremity> named_extremities(const std::string& name, const M
     // z-up: the neck is cut off at min z (its one hole, closed by hole filling) and the
     // crown is the max-z vertex, on the mid plane x = 0; the face looks towards -y.
     // head = the crown's cap.
-    add("head", argmax(
-                    m, [](const Eigen::RowVector3d& p) { return p.z(); },
-                    [](auto&&) { return true; }));
+    add("head",
+        argmax(
+            m, [](const Eigen::RowVector3d& p) { return p.z(); }, [](auto&&) { return true; }));
   }
   return out;
 }

@@ -2,8 +2,8 @@
 // shared closed meshes, invariance to size and resolution, determinism, the rig command.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <queue>
@@ -31,7 +31,9 @@ using namespace meshrig;
 
 namespace {
 
-Mesh load(const std::string& name) { return read_mesh_file(test::mesh_path(name).string()); }
+Mesh load(const std::string& name) {
+  return read_mesh_file(test::mesh_path(name).string());
+}
 
 using quality::diagonal;
 using quality::expect_tree;
@@ -45,26 +47,6 @@ const RigResult& rig_of(const std::string& name) {
   RigOptions o;
   o.compute_weights = false;
   return cache[name] = rig_mesh(load(name), o);
-}
-
-// Max over a's joints of the distance to the nearest joint of b.
-double one_sided(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-  double worst = 0;
-  for (const auto& p : a) {
-    double best = 1e300;
-    for (const auto& q : b) best = std::min(best, (p - q).norm());
-    worst = std::max(worst, best);
-  }
-  return worst;
-}
-std::vector<Eigen::Vector3d> positions(const Skeleton& s, const std::vector<int>* only = nullptr) {
-  std::vector<Eigen::Vector3d> out;
-  if (only) for (int j : *only) out.push_back(s.joints[j].position);
-  else for (const auto& j : s.joints) out.push_back(j.position);
-  return out;
-}
-double hausdorff(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-  return std::max(one_sided(a, b), one_sided(b, a));
 }
 
 const char* kCharacters[] = {"hand.off", "man.off", "homer.off", "elephant.off", "camel.off"};
@@ -189,13 +171,15 @@ TEST(Skeleton, JointsAndBonesLieInsideTheMesh) {
 }
 
 TEST(Skeleton, LeafJointAtEveryNamedExtremity) {
-  for (const char* name : {"man.off", "homer.off", "camel.off", "elephant.off"}) expect_extremities(name);
+  for (const char* name : {"man.off", "homer.off", "camel.off", "elephant.off"})
+    expect_extremities(name);
 }
 
 // Zero-length bones cannot be oriented (Blender drops them on import): joints moved to the
 // same cross-section middle used to coincide (man 2, elephant 3, camel 2, knot1 2).
 TEST(Skeleton, EveryBoneHasLength) {
-  for (const char* name : {"hand.off", "man.off", "homer.off", "elephant.off", "camel.off", "knot1.off"}) {
+  for (const char* name :
+       {"hand.off", "man.off", "homer.off", "elephant.off", "camel.off", "knot1.off"}) {
     SCOPED_TRACE(name);
     const double diag = diagonal(load(name).V);
     const Skeleton& s = rig_of(name).skeleton;
@@ -227,8 +211,9 @@ TEST(Skeleton, DISABLED_ResolutionIndependentUnderLoopSubdivision) {
   const double diag = diagonal(m.V);
   std::vector<int> la = leaves(a), lb = leaves(b);
   EXPECT_EQ(la.size(), lb.size());
-  EXPECT_LT(hausdorff(positions(a, &la), positions(b, &lb)), 0.03 * diag);
-  EXPECT_LT(hausdorff(positions(a), positions(b)), 0.03 * diag);
+  EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+            0.03 * diag);
+  EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
 }
 
 TEST(Skeleton, GenusOneKnotGivesATree) {
@@ -262,7 +247,7 @@ TEST(Skeleton, SizeIndependent) {
     Skeleton k = rig_mesh(s, o).skeleton;
     ASSERT_EQ(k.joints.size(), ref.joints.size());
     for (auto& j : k.joints) j.position /= scale;
-    EXPECT_LT(hausdorff(positions(k), positions(ref)), 0.01 * diag);
+    EXPECT_LT(quality::hausdorff(quality::positions(k), quality::positions(ref)), 0.01 * diag);
   }
 }
 
@@ -386,7 +371,8 @@ TEST(RigCommand, WritesSkeletonJsonAndSummary) {
                          test::sh_quote(dir.path().string()) + " --quiet --max-joints 12");
   ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
   EXPECT_EQ(quiet.err, "");
-  EXPECT_LE(read_skeleton_json(test::read_file(dir.path() / "hand.skeleton.json")).joints.size(), 12u);
+  EXPECT_LE(read_skeleton_json(test::read_file(dir.path() / "hand.skeleton.json")).joints.size(),
+            12u);
 }
 
 TEST(RigCommand, UnriggableMeshesFailWithTypedErrors) {
@@ -395,13 +381,14 @@ TEST(RigCommand, UnriggableMeshesFailWithTypedErrors) {
       {"hard/mesh_with_border.off", "open_mesh"},
       {"hard/elephant-with-holes.off", "open_mesh"},
       {"hard/blobby_3cc.off", "open_mesh"},
-      {"mannequin-devil.off", "open_mesh"},  // has one 64-edge hole
+      {"mannequin-devil.off", "open_mesh"},      // has one 64-edge hole
       {"two-hands.off", "multiple_components"},  // written below: two closed copies
   };
   {
     // Two disjoint closed hands in one OFF file.
     Mesh h = load("hand.off");
-    std::string off = "OFF\n" + std::to_string(2 * h.V.rows()) + " " + std::to_string(2 * h.F.rows()) + " 0\n";
+    std::string off =
+        "OFF\n" + std::to_string(2 * h.V.rows()) + " " + std::to_string(2 * h.F.rows()) + " 0\n";
     for (int c = 0; c < 2; ++c)
       for (int i = 0; i < h.V.rows(); ++i)
         off += std::to_string(h.V(i, 0) + 2.0 * c) + " " + std::to_string(h.V(i, 1)) + " " +
@@ -409,7 +396,8 @@ TEST(RigCommand, UnriggableMeshesFailWithTypedErrors) {
     for (int c = 0; c < 2; ++c)
       for (int f = 0; f < h.F.rows(); ++f)
         off += "3 " + std::to_string(h.F(f, 0) + c * h.V.rows()) + " " +
-               std::to_string(h.F(f, 1) + c * h.V.rows()) + " " + std::to_string(h.F(f, 2) + c * h.V.rows()) + "\n";
+               std::to_string(h.F(f, 1) + c * h.V.rows()) + " " +
+               std::to_string(h.F(f, 2) + c * h.V.rows()) + "\n";
     test::write_file(mesh_dir.path() / "two-hands.off", off);
   }
   for (auto [file, code] : cases) {
@@ -419,7 +407,8 @@ TEST(RigCommand, UnriggableMeshesFailWithTypedErrors) {
                                           : test::mesh_path(file).string()) +
                        " -o " + test::sh_quote(dir.path().string()) + " --quiet");
     EXPECT_EQ(r.exit_code, 1) << file;
-    EXPECT_NE(r.err.find(std::string("[") + code + "]"), std::string::npos) << file << ": " << r.err;
+    EXPECT_NE(r.err.find(std::string("[") + code + "]"), std::string::npos)
+        << file << ": " << r.err;
   }
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
   auto bad = test::run(test::sh_quote(test::meshrig_bin().string()) + " rig " +

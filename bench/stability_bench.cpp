@@ -1,0 +1,90 @@
+// stability_bench [MESH ...] [--proxy N]
+// How far the skeleton moves when the input barely changes. For each mesh (default: the
+// five characters of shared/meshes) it rigs the mesh as read, then (a) the mesh with every
+// coordinate moved by a deterministic pseudo-random offset in [-A/2, A/2] diagonals, for
+// A = 1e-6 .. 1e-3, and (b) the mesh after one Loop subdivision (issue 3's bound: 0.03),
+// and prints each variant's joint and leaf counts and the Hausdorff distances (in
+// diagonals) of its leaves and of all its joints to those of the mesh as read.
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/intake.h"
+#include "core/pipeline.h"
+#include "core/subdivide.h"
+#include "tests/skeleton_quality.h"
+
+using namespace meshrig;
+
+namespace {
+
+Skeleton skeleton_of(const Mesh& m, const RigOptions& o) {
+  return rig_mesh(m, o).skeleton;
+}
+
+void row(const char* mesh, const char* variant, const Skeleton& ref, const Skeleton& s,
+         double diag) {
+  std::vector<int> la = quality::leaves(ref), lb = quality::leaves(s);
+  double leaf_h =
+      quality::hausdorff(quality::positions(ref, &la), quality::positions(s, &lb)) / diag;
+  double joint_h = quality::hausdorff(quality::positions(ref), quality::positions(s)) / diag;
+  std::printf("| %s | %s | %zu | %zu | %.3f | %.3f |\n", mesh, variant, s.joints.size(), lb.size(),
+              leaf_h, joint_h);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> paths;
+  RigOptions opt;
+  opt.compute_weights = false;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--proxy" && i + 1 < argc)
+      opt.proxy_vertices = std::atoi(argv[++i]);
+    else if (a.rfind("--", 0) == 0) {
+      std::fprintf(stderr, "usage: stability_bench [MESH ...] [--proxy N]\n");
+      return 2;
+    } else
+      paths.push_back(a);
+  }
+  if (paths.empty())
+    for (const char* n : {"hand.off", "man.off", "homer.off", "elephant.off", "camel.off"})
+      paths.push_back(std::string(MESHRIG_SHARED_DIR) + "/meshes/" + n);
+  std::printf(
+      "| mesh | variant | joints | leaves | leaf distance | joint distance |\n| --- | --- | --- | "
+      "--- | --- | --- |\n");
+  try {
+    for (const std::string& path : paths) {
+      const std::string name = path.substr(path.find_last_of('/') + 1);
+      const Mesh m = read_mesh_file(path);
+      const double diag = quality::diagonal(m.V);
+      const Skeleton ref = skeleton_of(m, opt);
+      row(name.c_str(), "as read", ref, ref, diag);
+      for (double a : {1e-6, 1e-5, 1e-4, 1e-3}) {
+        Mesh j = m;
+        std::uint32_t x = 12345;
+        for (Eigen::Index i = 0; i < j.V.size(); ++i) {
+          x = x * 1103515245u + 12345u;
+          j.V.data()[i] += a * diag * (((x >> 8) & 0xffff) / 65535.0 - 0.5);
+        }
+        char label[32];
+        std::snprintf(label, sizeof label, "jitter %.0e", a);
+        row(name.c_str(), label, ref, skeleton_of(j, opt), diag);
+      }
+      Mesh sub;
+      loop_subdivide(m.V, m.F, SubdivideOptions{1}, sub.V, sub.F);
+      sub.input_V = sub.V;
+      sub.input_F = sub.F;
+      sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
+      row(name.c_str(), "Loop x1", ref, skeleton_of(sub, opt), diag);
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "stability_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
