@@ -37,7 +37,8 @@ void contract(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F, Eigen::Matr
   Eigen::RowVector3d lo = V_in.colwise().minCoeff(), hi = V_in.colwise().maxCoeff();
   Eigen::RowVector3d centre = 0.5 * (lo + hi);
   double diag = (hi - lo).norm();
-  if (!(diag > 0) || !std::isfinite(diag)) throw Error(ErrorCode::internal, "contraction: empty extent");
+  if (!(diag > 0) || !std::isfinite(diag))
+    throw Error(ErrorCode::internal, "contraction: empty extent");
   Eigen::MatrixXd V = (V_in.rowwise() - centre) / diag;
 
   const Eigen::VectorXd A0 = one_ring_areas(V, F);
@@ -56,7 +57,7 @@ void contract(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F, Eigen::Matr
   Eigen::SparseMatrix<double> L, H(n, n);
   for (int it = 0; it < opt.max_iterations; ++it) {
     progress.report("contraction", double(it) / opt.max_iterations);
-    cotangent_laplacian(cur, F, L);
+    if (it == 0 || !opt.fixed_laplacian) cotangent_laplacian(cur, F, L);
     Eigen::SparseMatrix<double> Lt = L.transpose();
     Eigen::SparseMatrix<double> A = (wl * wl) * (Lt * L);
     std::vector<Eigen::Triplet<double>> diag_t;
@@ -83,7 +84,10 @@ void contract(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F, Eigen::Matr
     }
     Eigen::VectorXd At = one_ring_areas(next, F);
     double area = At.sum() / 3.0;
-    if (area > prev_area && it > 0) { st.reverted = true; break; }  // degrading: keep last good
+    if (area > prev_area && it > 0) {
+      st.reverted = true;
+      break;
+    }  // degrading: keep last good
     cur = next;
     prev_area = area;
     ++st.iterations;

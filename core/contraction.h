@@ -10,20 +10,26 @@ struct ContractionOptions {
   // Initial contraction weight W_L0 = wl0_scale / sqrt(mean face area), the area taken on
   // the normalized mesh (unit bounding-box diagonal), so the start does not depend on size.
   double wl0_scale = 0.1;
-  double sl = 3.0;           // W_L is multiplied by this each iteration...
-  double wl_max = 2048.0;    // ...up to this multiple of W_L0
-  double wh0 = 1.0;          // initial attraction weight W_H0
-  double wh_max = 10000.0;   // cap of W_H,i = W_H0 * sqrt(A0_i / At_i)
+  double sl = 3.0;          // W_L is multiplied by this each iteration...
+  double wl_max = 2048.0;   // ...up to this multiple of W_L0
+  double wh0 = 1.0;         // initial attraction weight W_H0
+  double wh_max = 10000.0;  // cap of W_H,i = W_H0 * sqrt(A0_i / At_i)
   int max_iterations = 20;
   double stop_area_ratio = 1e-4;    // stop once total area / initial area is below this
   double stop_volume_ratio = 1e-3;  // or |volume| / initial |volume| below this
+  // false: L is recomputed on the contracted mesh every iteration (Au 2008). true: the
+  // cotangent Laplacian of the input is kept for every iteration: the solve is then well
+  // conditioned (on man's proxy a 1e-5 diagonal jitter of the input moves the result by at
+  // most 1e-5, where recomputing L moves vertices by up to 0.04) and the area never grows
+  // again, but limbs retract further (elephant's tail and two feet are lost): not the default.
+  bool fixed_laplacian = false;
 };
 
 struct ContractionStats {
-  int iterations = 0;        // solves whose result was kept
-  double area_ratio = 1.0;   // final area / initial area
-  double volume_ratio = 1.0; // final |volume| / initial |volume|
-  bool reverted = false;     // the last iteration degraded (area grew) and was dropped
+  int iterations = 0;         // solves whose result was kept
+  double area_ratio = 1.0;    // final area / initial area
+  double volume_ratio = 1.0;  // final |volume| / initial |volume|
+  bool reverted = false;      // the last iteration degraded (area grew) and was dropped
 };
 
 // Contracts a closed mesh towards its curve skeleton.

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <queue>
@@ -146,6 +147,41 @@ TEST(Contraction, ShrinksAreaAndVolume) {
   EXPECT_LT(st.area_ratio, 0.3);
   EXPECT_LT(st.volume_ratio, 0.05);
   EXPECT_TRUE(C.allFinite());
+}
+
+// The contraction of man's proxy and of the same proxy with every coordinate moved by up to
+// 5e-6 diagonals, with and without the fixed Laplacian: the largest vertex displacement
+// between the two results (diagonals of the proxy).
+double contraction_jitter_response(bool fixed_laplacian, ContractionStats* stats) {
+  Mesh m = load("man.off");
+  Eigen::MatrixXd V = (m.V.rowwise() - m.V.colwise().minCoeff()) / diagonal(m.V), PV, PJ;
+  Eigen::MatrixXi PF;
+  Eigen::VectorXi map;
+  decimate(V, m.F, PV, PF, map);
+  PJ = PV;
+  std::uint32_t x = 12345;
+  for (Eigen::Index i = 0; i < PJ.size(); ++i) {
+    x = x * 1103515245u + 12345u;
+    PJ.data()[i] += 1e-5 * (((x >> 8) & 0xffff) / 65535.0 - 0.5);
+  }
+  ContractionOptions o;
+  o.fixed_laplacian = fixed_laplacian;
+  Eigen::MatrixXd A, B;
+  contract(PV, PF, A, o, {}, stats);
+  contract(PJ, PF, B, o);
+  return (A - B).rowwise().norm().maxCoeff() / diagonal(PV);
+}
+
+// Measured: 4e-2 when L is recomputed every iteration (the default), 1e-5 when it is fixed;
+// with a fixed L the area only shrinks, so no iteration is dropped.
+TEST(Contraction, FixedLaplacianIsWellConditioned) {
+  ContractionStats st;
+  EXPECT_LT(contraction_jitter_response(true, &st), 1e-3);
+  EXPECT_FALSE(st.reverted);
+  EXPECT_LT(st.volume_ratio, 1e-3);
+  std::printf("jitter response: fixed L %.2e, recomputed L %.2e\n",
+              contraction_jitter_response(true, nullptr),
+              contraction_jitter_response(false, nullptr));
 }
 
 // ---- the joint tree on every character ----
