@@ -1,4 +1,4 @@
-// stability_bench [MESH ...] [--proxy N]
+// stability_bench [MESH ...] [--proxy N] [--remesh] [--fixed-laplacian]
 // How far the skeleton moves when the input barely changes. For each mesh (default: the
 // five characters of shared/meshes) it rigs the mesh as read, then (a) the mesh with every
 // coordinate moved by a deterministic pseudo-random offset in [-A/2, A/2] diagonals, for
@@ -45,8 +45,13 @@ int main(int argc, char** argv) {
     std::string a = argv[i];
     if (a == "--proxy" && i + 1 < argc)
       opt.proxy_vertices = std::atoi(argv[++i]);
+    else if (a == "--remesh")
+      opt.remesh_proxy = true;
+    else if (a == "--fixed-laplacian")
+      opt.fixed_laplacian = true;
     else if (a.rfind("--", 0) == 0) {
-      std::fprintf(stderr, "usage: stability_bench [MESH ...] [--proxy N]\n");
+      std::fprintf(
+          stderr, "usage: stability_bench [MESH ...] [--proxy N] [--remesh] [--fixed-laplacian]\n");
       return 2;
     } else
       paths.push_back(a);

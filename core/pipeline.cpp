@@ -12,6 +12,7 @@
 #include "core/fit.h"
 #include "core/joint_tree.h"
 #include "core/refinement.h"
+#include "core/remesh.h"
 #include "core/surgery.h"
 #include "core/weights.h"
 #include "core/winding_number.h"
@@ -23,7 +24,8 @@ void validate(const RigOptions& o) {
   if (!(o.detail >= 0.0 && o.detail <= 1.0)) bad("detail must be in 0..1");
   if (o.max_joints < 0 || o.max_joints > 10000) bad("max_joints must be 0 (no cap) or 1..10000");
   if (o.max_influences < 1 || o.max_influences > 8) bad("max_influences must be in 1..8");
-  if (o.proxy_vertices < 500 || o.proxy_vertices > 50000) bad("proxy_vertices must be in 500..50000");
+  if (o.proxy_vertices < 500 || o.proxy_vertices > 50000)
+    bad("proxy_vertices must be in 500..50000");
 }
 
 namespace {
@@ -48,7 +50,8 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   validate(options);
   if (mesh.V.rows() < 4 || mesh.F.rows() < 4)
     throw Error(ErrorCode::empty_mesh, "the mesh has too few vertices or faces for a skeleton");
-  if (!mesh.V.allFinite()) throw Error(ErrorCode::non_finite, "the mesh has non-finite coordinates");
+  if (!mesh.V.allFinite())
+    throw Error(ErrorCode::non_finite, "the mesh has non-finite coordinates");
   RigResult result;
   StageTimer timer(result);
 
@@ -64,11 +67,27 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   Eigen::VectorXi to_proxy;
   DecimateOptions dopt;
   dopt.target_vertices = options.proxy_vertices;
-  decimate(V, mesh.F, PV, PF, to_proxy, dopt, progress);
+  if (options.remesh_proxy) {
+    Eigen::MatrixXd DV;
+    Eigen::MatrixXi DF;
+    Eigen::VectorXi to_decimated, to_remeshed;
+    dopt.target_vertices = 4 * options.proxy_vertices;
+    decimate(V, mesh.F, DV, DF, to_decimated, dopt, progress);
+    RemeshOptions remesh_opt;
+    remesh_opt.target_vertices = options.proxy_vertices;
+    remesh_isotropic(DV, DF, PV, PF, to_remeshed, remesh_opt, progress);
+    to_proxy.resize(to_decimated.size());
+    for (Eigen::Index v = 0; v < to_decimated.size(); ++v)
+      to_proxy[v] = to_remeshed[to_decimated[v]];
+  } else {
+    decimate(V, mesh.F, PV, PF, to_proxy, dopt, progress);
+  }
   timer.done("decimation");
 
   Eigen::MatrixXd C;
-  contract(PV, PF, C, {}, progress);
+  ContractionOptions copt;
+  copt.fixed_laplacian = options.fixed_laplacian;
+  contract(PV, PF, C, copt, progress);
   timer.done("contraction");
 
   CurveSkeleton curve = connectivity_surgery(C, PF, {}, progress);
@@ -95,7 +114,8 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   FitOptions fopt;
   fopt.max_joints = options.max_joints;
   fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt);
-  if (PV.rows() < V.rows()) keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);
+  if (PV.rows() < V.rows())
+    keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);
 
   for (auto& j : result.skeleton.joints) j.position = j.position * diag + centre.transpose();
   result.vertex_joint.resize(mesh.input_to_welded.size());

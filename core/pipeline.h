@@ -11,18 +11,24 @@
 namespace meshrig {
 
 struct RigOptions {
-  double detail = 0.5;      // 0..1: fewer joints (0) to more joints and fidelity (1)
-  int max_joints = 0;       // 0: no cap; else the joint tree is simplified to at most this many
-  int max_influences = 4;   // joints per vertex in the weights, 1..8
+  double detail = 0.5;     // 0..1: fewer joints (0) to more joints and fidelity (1)
+  int max_joints = 0;      // 0: no cap; else the joint tree is simplified to at most this many
+  int max_influences = 4;  // joints per vertex in the weights, 1..8
   bool compute_weights = true;
   // Skeleton extraction contracts a decimated proxy of about this many vertices (the full
   // mesh when smaller); 500..50000.
   int proxy_vertices = 3000;
+  // Measured alternatives, off by default (README, "Skeleton extraction"; stability_bench):
+  // remesh_proxy: the proxy is the isotropic remeshing (core/remesh) of a QEM decimation to
+  // 4 x proxy_vertices (of the mesh itself when smaller), so every mesh is contracted at
+  // the same resolution with well-shaped triangles; fixed_laplacian: see ContractionOptions.
+  bool remesh_proxy = false;
+  bool fixed_laplacian = false;
 };
 
 struct RigResult {
   Skeleton skeleton;
-  SkinWeights weights;  // empty when compute_weights is false
+  SkinWeights weights;                                        // empty when compute_weights is false
   std::vector<std::pair<std::string, double>> stage_seconds;  // in pipeline order
   // #input_V: the joint whose mesh region each input vertex belongs to (-1: unreferenced).
   Eigen::VectorXi vertex_joint;

@@ -252,6 +252,37 @@ TEST(Skeleton, DISABLED_ResolutionIndependentUnderLoopSubdivision) {
   EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
 }
 
+// The measured alternative (RigOptions::remesh_proxy + fixed_laplacian, off by default):
+// on man and homer it meets every quality rule, and man's leaves stay within 0.03
+// diagonals after one Loop subdivision (0.013; joints 0.052, the bound is 0.03). On
+// elephant and camel it loses the tails and two of elephant's feet, hence not the default.
+TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
+  RigOptions o;
+  o.compute_weights = false;
+  o.remesh_proxy = true;
+  o.fixed_laplacian = true;
+  for (const char* name : {"man.off", "homer.off"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = load(name);
+    const Skeleton s = rig_mesh(m, o).skeleton;
+    expect_tree(s);
+    EXPECT_GE(s.joints.size(), 8u);
+    quality::expect_inside(m.V, m.F, s);
+    quality::expect_extremities(name, m, s);
+  }
+  const Mesh m = load("man.off");
+  Mesh sub;
+  loop_subdivide(m.V, m.F, SubdivideOptions{1}, sub.V, sub.F);
+  sub.input_V = sub.V;
+  sub.input_F = sub.F;
+  sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
+  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(sub, o).skeleton;
+  std::vector<int> la = leaves(a), lb = leaves(b);
+  EXPECT_EQ(la.size(), lb.size());
+  EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+            0.03 * diagonal(m.V));
+}
+
 TEST(Skeleton, GenusOneKnotGivesATree) {
   RigOptions o;
   o.compute_weights = false;
