@@ -57,7 +57,7 @@ ClosestPointTree::ClosestPointTree(const Eigen::MatrixXd& V, const Eigen::Matrix
   }
   std::vector<int> order(nf);
   for (int f = 0; f < nf; ++f) order[f] = f;
-  nodes_.reserve(nf > 0 ? 2 * (nf / kLeafSize + 1) : 1);
+  nodes_.reserve(size_t(nf) + 1);  // leaves hold 2 to 4 triangles
   if (nf > 0) build(order, lo, hi, centre, 0, nf);
   tris_.resize(nf);
   slot_.resize(nf);
@@ -68,6 +68,8 @@ ClosestPointTree::ClosestPointTree(const Eigen::MatrixXd& V, const Eigen::Matrix
     t.b = V.row(F(f, 1)).transpose();
     t.c = V.row(F(f, 2)).transpose();
     t.n = (t.b - t.a).cross(t.c - t.a);
+    const double len = t.n.norm();
+    t.inv_n = len > 0 ? 1 / len : 0.0;
     t.id = f;
     slot_[f] = i;
   }
@@ -115,6 +117,8 @@ double ClosestPointTree::closest(const Eigen::Vector3d& p, Eigen::Vector3d& poin
   double best = max_sq;
   auto consider = [&](const Tri& t) {
     if (normal && !(t.n.dot(*normal) > 0)) return;
+    const double plane = (p - t.a).dot(t.n) * t.inv_n;  // the point is at least this far
+    if (plane * plane > best) return;
     const Eigen::Vector3d q = closest_point_on_triangle(p, t.a, t.b, t.c);
     const double d = (q - p).squaredNorm();
     if (d < best || (d == best && face >= 0 && t.id < face)) {

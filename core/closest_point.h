@@ -35,6 +35,7 @@ class ClosestPointTree {
  private:
   struct Tri {
     Eigen::Vector3d a, b, c, n;  // corners and the (unnormalized) normal
+    double inv_n = 0;            // 1 / |n| (0 for a degenerate triangle)
     int id;                      // row of F
   };
   struct Node {

@@ -325,7 +325,11 @@ class Remesher {
           const Vec3 n0 = (q1 - P_[x]).cross(q2 - P_[x]);
           const Vec3 n1 = (q1 - p).cross(q2 - p);
           const double l0 = n0.norm(), l1 = n1.norm();
-          if (!(l1 > 1e-3 * L_ * L_ * sp * sp)) return false;
+          // Not a needle: twice the area over the longest edge squared (about the
+          // smallest angle in radians) stays above 0.05 (3 degrees).
+          const double longest =
+              std::max({(q1 - p).squaredNorm(), (q2 - p).squaredNorm(), (q2 - q1).squaredNorm()});
+          if (!(l1 > 5e-2 * longest)) return false;
           if (n0.dot(n1) < 0.5 * l0 * l1) return false;
         }
         e = O_[prev(e)];
@@ -359,11 +363,17 @@ class Remesher {
     return true;
   }
 
+  // Passes over the edges shorter than 4/5 L while a pass collapses more than 1% of the
+  // vertices (a fine input takes several: each pass about halves it).
   void collapse_short() {
-    for (int h = 0; h < int(C_.size()); ++h) {
-      if (dead(h) || O_[h] < h) continue;
-      if ((P_[C_[h]] - P_[C_[next(h)]]).squaredNorm() < lo2_ * scale2(C_[h], C_[next(h)]))
-        try_collapse(h);
+    for (int pass = 0; pass < 20; ++pass) {
+      const int before = alive_;
+      for (int h = 0; h < int(C_.size()); ++h) {
+        if (dead(h) || O_[h] < h) continue;
+        if ((P_[C_[h]] - P_[C_[next(h)]]).squaredNorm() < lo2_ * scale2(C_[h], C_[next(h)]))
+          try_collapse(h);
+      }
+      if (before - alive_ <= before / 100) break;
     }
   }
 
@@ -378,7 +388,8 @@ class Remesher {
 
   // Flips the edge of h when that brings the four valences closer to 6 (sum of squared
   // deviations), the new diagonal is not an edge yet, and the two new faces are
-  // non-degenerate, within 60 degrees of each other and facing as the old ones did.
+  // no needles (as for collapses), within 60 degrees of each other and facing as the old
+  // ones did.
   void flip_valences() {
     for (int h = 0; h < int(C_.size()); ++h) {
       if (dead(h) || O_[h] < h) continue;
@@ -394,8 +405,10 @@ class Remesher {
       const Vec3 old = (pb - pa).cross(pc - pa) + (pa - pb).cross(pd - pb);
       const Vec3 n1 = (pc - pd).cross(pa - pd), n2 = (pd - pc).cross(pb - pc);
       const double l1 = n1.norm(), l2 = n2.norm();
-      const double tiny = 1e-3 * L_ * L_ * scale2(a, b);
-      if (!(l1 > tiny) || !(l2 > tiny)) continue;
+      const double diagonal = (pc - pd).squaredNorm();  // the new faces' shared edge
+      if (!(l1 > 5e-2 * std::max({diagonal, (pa - pc).squaredNorm(), (pa - pd).squaredNorm()})) ||
+          !(l2 > 5e-2 * std::max({diagonal, (pb - pc).squaredNorm(), (pb - pd).squaredNorm()})))
+        continue;
       if (n1.dot(n2) < 0.5 * l1 * l2 || n1.dot(old) <= 0 || n2.dot(old) <= 0) continue;
       const int o_bc = O_[hn], o_ca = O_[hp], o_ad = O_[gn], o_db = O_[gp];
       C_[h] = d;
@@ -721,9 +734,10 @@ void remesh_isotropic(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen:
     if (options.adaptive > 0) r.update_scales(options.adaptive, options.min_scale);
     r.round();
     // The count comes out a few percent low (edges average slightly over L, thin parts
-    // lose area): rescale L toward the target count, but not in the last two rounds.
+    // lose area): rescale L toward the target count, by at most 10% a round (a round on a
+    // much finer input may not reach L yet), but not in the last two rounds.
     if (it + 2 < options.iterations) {
-      L_now *= std::sqrt(double(r.vertices()) / options.target_vertices);
+      L_now *= std::clamp(std::sqrt(double(r.vertices()) / options.target_vertices), 0.9, 1.1);
       r.set_length(L_now, options.max_error);
     }
     progress.report("remesh", double(it + 1) / (options.iterations + 1));

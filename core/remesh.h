@@ -11,11 +11,13 @@ namespace meshrig {
 struct RemeshOptions {
   // The target edge length L is derived from the surface area A so that the result has
   // about this many vertices: A = 2 N sqrt(3) / 4 L^2 (an equilateral closed mesh); after
-  // each round but the last two, L is rescaled by sqrt(count / N), which brings the count
-  // within about 2% (measured on the shared meshes). 4 or more.
+  // each round but the last two, L is rescaled by sqrt(count / N) (by at most 10%), which
+  // brings the count within about 2% (measured on the shared meshes). 4 or more.
   int target_vertices = 3000;
   // Rounds of split (> 4/3 L), collapse (< 4/5 L), valence flips, tangential relaxation and
-  // projection onto the input. 1..100.
+  // projection onto the input. 1..100. Measured on man.off: 4 rounds leave 2660 vertices
+  // (the count feedback has not settled) and a 13 degree smallest angle, 6 give 21 degrees
+  // and 74% valence 6, 8 give 23 degrees and 77%; 10 are no better.
   int iterations = 8;
   // After the rounds, move each vertex along its normal by 3/4 of the mean gap between its
   // faces' centroids and the input (at most 0.08 L): vertices exactly on the surface leave
@@ -25,13 +27,14 @@ struct RemeshOptions {
   // curvature k (measured on the current mesh each round, on the input in the first)
   // exceeds c / L, edges aim at L sqrt(c / (k L)) instead of L, down to min_scale L; the
   // count feedback then lengthens L elsewhere. Measured on man.off at 3000 vertices with
-  // c = 0.4: input -> output distance 0.021 instead of 0.035 diagonals (fingers keep more
-  // of their shape), smallest angle 3 instead of 12 degrees. c >= 0, min_scale in (0, 1].
+  // c = 0.4: input -> output distance 0.019 instead of 0.030 diagonals (fingers keep more
+  // of their shape), smallest angle 7 instead of 23 degrees, 81% instead of 99.8% of the
+  // edges within [0.6 L, 1.4 L]. c >= 0, min_scale in (0, 1].
   double adaptive = 0;
   double min_scale = 0.3;
   // A collapse is refused when the merged vertex (the edge's midpoint) would lie farther
   // than max_error L from the input (0: no check), so that an edge across a thin part is
-  // not collapsed into its inside (man.off: 0.042 -> 0.035 diagonals input -> output).
+  // not collapsed into its inside (man.off: 0.039 -> 0.030 diagonals input -> output).
   double max_error = 0.1;
 };
 

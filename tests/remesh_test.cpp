@@ -123,11 +123,11 @@ struct Case {
   double map_agree;      // least share mapped to a vertex whose normal agrees
 };
 
-// Measured (defaults, target 3000), input -> output max / p99: elephant 0.014 / 0.007, its
-// subdivision 0.017 / 0.007, hand 0.021 / 0.008, knot1 0.0016 / 0.0013, man 0.035 / 0.024:
+// Measured (defaults, target 3000), input -> output max / p99: elephant 0.016 / 0.008, its
+// subdivision 0.014 / 0.007, hand 0.021 / 0.008, knot1 0.0018 / 0.0013, man 0.030 / 0.021:
 // at L ~ 0.014 the man's fingers are about one edge thick and partly merge into a paddle
-// (0.042 / 0.030 without RemeshOptions::max_error; see Remesh.AdaptiveKeepsFingers).
-// The map's farthest vertex: 1.0-1.2 L, 0.65 L on knot1, 3.0 L at the man's fingers.
+// (0.039 / 0.027 without RemeshOptions::max_error; see Remesh.AdaptiveKeepsFingers).
+// The map's farthest vertex: 1.0-1.1 L, 0.64 L on knot1, 3.0 L at the man's fingers.
 const Case kCases[] = {
     {"elephant.off", 0, 0.025, 0.013, 1.5, 1.0, 1.0},
     {"elephant.off", 1, 0.025, 0.013, 1.5, 1.0, 1.0},
@@ -187,10 +187,10 @@ TEST(Remesh, QualityOnSharedMeshes) {
     EXPECT_EQ(d.components, 1u);
     EXPECT_EQ(d.genus, before.genus);
     EXPECT_GT(volume(r.V, r.F), 0);  // still outward
-    // Count: measured 2954 (man) .. 3018 (hand).
+    // Count: measured 2960 (elephant's subdivision) .. 3015 (man).
     EXPECT_NEAR(double(r.V.rows()), 3000.0, 300.0);
-    // Edges: measured 99.9% or more within [0.6 L, 1.4 L], all within [0.54 L, 1.52 L]
-    // but on the man, whose shortest (0.20 L) run across fingers (max_error keeps them).
+    // Edges: measured 99.8% or more within [0.6 L, 1.4 L], all within [0.44 L, 1.60 L] (the
+    // shortest run across the man's fingers, which max_error keeps).
     int edges = 0, in_band = 0;
     double lmin = HUGE_VAL, lmax = 0;
     int below5 = 0, below10 = 0;
@@ -215,7 +215,7 @@ TEST(Remesh, QualityOnSharedMeshes) {
     EXPECT_GE(double(in_band), 0.97 * edges);
     EXPECT_GT(lmin, 0.12);
     EXPECT_LT(lmax, 2.0);
-    // Angles: measured smallest 12 degrees (man), 24 or more on the others.
+    // Angles: measured smallest 20.9 degrees (elephant).
     EXPECT_EQ(below5, 0);
     EXPECT_LE(below10, r.F.rows() / 1000);
     // Two-sided closeness. Output -> input: measured at most 0.0014 (the volume offset,
@@ -225,7 +225,7 @@ TEST(Remesh, QualityOnSharedMeshes) {
     EXPECT_LT(out_in.back(), 0.002);
     EXPECT_LT(in_out.back(), c.max_in_to_out);
     EXPECT_LT(percentile(in_out, 0.99), c.p99_in_to_out);
-    // Volume: measured within 0.7% (man), 0.35% on the others.
+    // Volume: measured within 0.6% (man), 0.35% on the others.
     const double vr = volume(r.V, r.F) / volume(in.V, in.F);
     EXPECT_NEAR(vr, 1.0, 0.01);
     // Map: every input vertex, a valid row near it, on its own sheet (normals agree).
@@ -254,7 +254,7 @@ TEST(Remesh, QualityOnSharedMeshes) {
 }
 
 // The point of the stage: a mesh and its Loop subdivision (4x the vertices) give nearly
-// the same proxy. Measured: vertices of one within 0.0084 (p99 0.0042) of the other's
+// the same proxy. Measured: vertices of one within 0.0088 (p99 0.0042) of the other's
 // surface, the largest at the tail and trunk tip, where the chords of two different
 // triangulations of a thin part differ; each within 0.0032 of the other's input (which
 // are 0.0035 apart themselves).
@@ -276,8 +276,8 @@ TEST(Remesh, ShapeNotResolution) {
 }
 
 // Curvature-adaptive sizing (an option, off by default): the man's fingers keep more of their
-// shape. Measured with adaptive 0.4: input -> output 0.021 (0.035 without), 2997 vertices,
-// smallest angle 3.1 degrees (one face below 5, six below 10), edges from 0.06 L to 1.8 L.
+// shape. Measured with adaptive 0.4: input -> output 0.019 (0.030 without), 2820 vertices,
+// smallest angle 7.0 degrees (one face below 10), edges from 0.13 L to 1.8 L.
 TEST(Remesh, AdaptiveKeepsFingers) {
   const Input in = load("man.off");
   RemeshOptions o;
@@ -292,7 +292,7 @@ TEST(Remesh, AdaptiveKeepsFingers) {
   const std::vector<double> in_out = distances(in.V, r.V, r.F);
   std::printf("man adaptive 0.4: %d v, in->out %.5f (p99 %.5f)\n", int(r.V.rows()), in_out.back(),
               percentile(in_out, 0.99));
-  EXPECT_LT(in_out.back(), 0.03);
+  EXPECT_LT(in_out.back(), 0.026);
   EXPECT_LT(distances(r.V, in.V, in.F).back(), 0.002);
   EXPECT_NEAR(volume(r.V, r.F) / volume(in.V, in.F), 1.0, 0.01);
   int thin = 0;
