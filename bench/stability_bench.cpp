@@ -1,10 +1,10 @@
-// stability_bench [MESH ...] [--proxy N] [--remesh] [--fixed-laplacian]
-// How far the skeleton moves when the input barely changes. For each mesh (default: the
-// five characters of shared/meshes) it rigs the mesh as read, then (a) the mesh with every
-// coordinate moved by a deterministic pseudo-random offset in [-A/2, A/2] diagonals, for
-// A = 1e-6 .. 1e-3, and (b) the mesh after one Loop subdivision (issue 3's bound: 0.03),
-// and prints each variant's joint and leaf counts and the Hausdorff distances (in
-// diagonals) of its leaves and of all its joints to those of the mesh as read.
+// stability_bench [MESH ...] [--proxy N] [--remesh] [--laplacian
+// cotangent|fixed|intrinsic-delaunay] How far the skeleton moves when the input barely changes. For
+// each mesh (default: the five characters of shared/meshes) it rigs the mesh as read, then (a) the
+// mesh with every coordinate moved by a deterministic pseudo-random offset in [-A/2, A/2]
+// diagonals, for A = 1e-6 .. 1e-3, and (b) the mesh after one Loop subdivision (issue 3's bound:
+// 0.03), and prints each variant's joint and leaf counts and the Hausdorff distances (in diagonals)
+// of its leaves and of all its joints to those of the mesh as read.
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -47,11 +47,22 @@ int main(int argc, char** argv) {
       opt.proxy_vertices = std::atoi(argv[++i]);
     else if (a == "--remesh")
       opt.remesh_proxy = true;
-    else if (a == "--fixed-laplacian")
-      opt.fixed_laplacian = true;
-    else if (a.rfind("--", 0) == 0) {
-      std::fprintf(
-          stderr, "usage: stability_bench [MESH ...] [--proxy N] [--remesh] [--fixed-laplacian]\n");
+    else if (a == "--laplacian" && i + 1 < argc) {
+      std::string l = argv[++i];
+      if (l == "cotangent")
+        opt.contraction_laplacian = ContractionLaplacian::cotangent;
+      else if (l == "fixed")
+        opt.contraction_laplacian = ContractionLaplacian::fixed;
+      else if (l == "intrinsic-delaunay")
+        opt.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
+      else {
+        std::fprintf(stderr, "--laplacian: cotangent, fixed or intrinsic-delaunay\n");
+        return 2;
+      }
+    } else if (a.rfind("--", 0) == 0) {
+      std::fprintf(stderr,
+                   "usage: stability_bench [MESH ...] [--proxy N] [--remesh] [--laplacian "
+                   "cotangent|fixed|intrinsic-delaunay]\n");
       return 2;
     } else
       paths.push_back(a);

@@ -57,7 +57,13 @@ void contract(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F, Eigen::Matr
   Eigen::SparseMatrix<double> L, H(n, n);
   for (int it = 0; it < opt.max_iterations; ++it) {
     progress.report("contraction", double(it) / opt.max_iterations);
-    if (it == 0 || !opt.fixed_laplacian) cotangent_laplacian(cur, F, L);
+    bool new_pattern = false;
+    if (opt.laplacian == ContractionLaplacian::intrinsic_delaunay) {
+      intrinsic_delaunay_laplacian(cur, F, L);
+      new_pattern = true;  // flips change it
+    } else if (it == 0 || opt.laplacian == ContractionLaplacian::cotangent) {
+      cotangent_laplacian(cur, F, L);
+    }
     Eigen::SparseMatrix<double> Lt = L.transpose();
     Eigen::SparseMatrix<double> A = (wl * wl) * (Lt * L);
     std::vector<Eigen::Triplet<double>> diag_t;
@@ -66,8 +72,8 @@ void contract(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F, Eigen::Matr
     H.setFromTriplets(diag_t.begin(), diag_t.end());
     A += H;
     A.makeCompressed();
-    if (!analyzed || A.nonZeros() != analyzed_nnz) {
-      solver.analyzePattern(A);  // the pattern depends only on F: done once
+    if (!analyzed || new_pattern || A.nonZeros() != analyzed_nnz) {
+      solver.analyzePattern(A);  // once, unless intrinsic flips change the pattern
       analyzed = true;
       analyzed_nnz = A.nonZeros();
     }

@@ -6,6 +6,8 @@
 
 namespace meshrig {
 
+enum class ContractionLaplacian { cotangent, fixed, intrinsic_delaunay };
+
 struct ContractionOptions {
   // Initial contraction weight W_L0 = wl0_scale / sqrt(mean face area), the area taken on
   // the normalized mesh (unit bounding-box diagonal), so the start does not depend on size.
@@ -17,12 +19,15 @@ struct ContractionOptions {
   int max_iterations = 20;
   double stop_area_ratio = 1e-4;    // stop once total area / initial area is below this
   double stop_volume_ratio = 1e-3;  // or |volume| / initial |volume| below this
-  // false: L is recomputed on the contracted mesh every iteration (Au 2008). true: the
-  // cotangent Laplacian of the input is kept for every iteration: the solve is then well
-  // conditioned (on man's proxy a 1e-5 diagonal jitter of the input moves the result by at
-  // most 1e-5, where recomputing L moves vertices by up to 0.04) and the area never grows
-  // again, but limbs retract further (elephant's tail and two feet are lost): not the default.
-  bool fixed_laplacian = false;
+  // The Laplacian of each iteration (README "Stability and resolution independence"):
+  // cotangent: recomputed on the contracting mesh (Au 2008); its slivers make the solve ill
+  //   conditioned (a 1e-5 diagonal jitter of man's proxy moves the result by 0.043);
+  // fixed: the input's cotangent Laplacian for every iteration: well conditioned (1.1e-5)
+  //   and the area never grows again, but limbs retract further (tails are lost);
+  // intrinsic_delaunay: recomputed, on the intrinsic Delaunay triangulation of the
+  //   contracting mesh (core/laplacian.h): well conditioned (1.5e-5) and contracts further
+  //   (area ratio 0.04 instead of 0.13 on man); the later stages are tuned for cotangent.
+  ContractionLaplacian laplacian = ContractionLaplacian::cotangent;
 };
 
 struct ContractionStats {

@@ -30,6 +30,20 @@ struct LaplacianOptions {
 void cotangent_laplacian(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                          Eigen::SparseMatrix<double>& L, const LaplacianOptions& options = {});
 
+// Intrinsic Delaunay cotangent Laplacian (Bobenko and Springborn 2007; Sharp and Crane 2020):
+// the edge lengths of (V, F) are flipped intrinsically (no vertex moves) until every edge is
+// Delaunay (opposite angles summing to at most pi), then the cotangent weights are taken on
+// that triangulation. Every edge weight is then >= 0 (beside a face whose lengths are no
+// longer a triangle it is clamped to 0), so L stays well conditioned on meshes with slivers
+// and obtuse triangles (a contracting mesh has many).
+// @param[in]  V  #V by 3 vertex positions
+// @param[in]  F  #F by 3 triangles of a manifold mesh (an edge with no second face is not flipped)
+// @param[out] L  #V by #V sparse, symmetric, negative semi-definite, L * ones == 0. The
+//                pattern follows the intrinsic triangulation, so it may differ from F's.
+// @return the number of flips (at most 20 #F). Deterministic.
+int intrinsic_delaunay_laplacian(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                 Eigen::SparseMatrix<double>& L);
+
 // Uniform (graph) Laplacian with the same pattern: L(i,j) = 1 per edge, L(i,i) = -degree.
 void uniform_laplacian(int num_vertices, const Eigen::MatrixXi& F, Eigen::SparseMatrix<double>& L);
 

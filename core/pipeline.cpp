@@ -86,7 +86,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
 
   Eigen::MatrixXd C;
   ContractionOptions copt;
-  copt.fixed_laplacian = options.fixed_laplacian;
+  copt.laplacian = options.contraction_laplacian;
   contract(PV, PF, C, copt, progress);
   timer.done("contraction");
 

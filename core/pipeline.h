@@ -4,6 +4,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/contraction.h"
 #include "core/mesh.h"
 #include "core/progress.h"
 #include "core/skeleton.h"
@@ -21,9 +22,10 @@ struct RigOptions {
   // Measured alternatives, off by default (README, "Skeleton extraction"; stability_bench):
   // remesh_proxy: the proxy is the isotropic remeshing (core/remesh) of a QEM decimation to
   // 4 x proxy_vertices (of the mesh itself when smaller), so every mesh is contracted at
-  // the same resolution with well-shaped triangles; fixed_laplacian: see ContractionOptions.
+  // the same resolution with well-shaped triangles; contraction_laplacian: see
+  // ContractionOptions::laplacian.
   bool remesh_proxy = false;
-  bool fixed_laplacian = false;
+  ContractionLaplacian contraction_laplacian = ContractionLaplacian::cotangent;
 };
 
 struct RigResult {

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/contraction.h"  // signed_volume
 #include "core/fill_holes.h"
 #include "core/intake.h"
 #include "core/pipeline.h"
@@ -31,14 +32,6 @@ Mesh load(const std::string& name, int fill = 0, IntakeReport* report = nullptr)
   return read_mesh_file(test::mesh_path(name).string(), o, report);
 }
 
-double signed_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  double v = 0;
-  for (int f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    v += a.dot(b.cross(c)) / 6;
-  }
-  return v;
-}
 
 Eigen::Vector3d normal(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int f) {
   const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));

@@ -152,7 +152,7 @@ TEST(Contraction, ShrinksAreaAndVolume) {
 // The contraction of man's proxy and of the same proxy with every coordinate moved by up to
 // 5e-6 diagonals, with and without the fixed Laplacian: the largest vertex displacement
 // between the two results (diagonals of the proxy).
-double contraction_jitter_response(bool fixed_laplacian, ContractionStats* stats) {
+double contraction_jitter_response(ContractionLaplacian laplacian, ContractionStats* stats) {
   Mesh m = load("man.off");
   Eigen::MatrixXd V = (m.V.rowwise() - m.V.colwise().minCoeff()) / diagonal(m.V), PV, PJ;
   Eigen::MatrixXi PF;
@@ -165,23 +165,72 @@ double contraction_jitter_response(bool fixed_laplacian, ContractionStats* stats
     PJ.data()[i] += 1e-5 * (((x >> 8) & 0xffff) / 65535.0 - 0.5);
   }
   ContractionOptions o;
-  o.fixed_laplacian = fixed_laplacian;
+  o.laplacian = laplacian;
   Eigen::MatrixXd A, B;
   contract(PV, PF, A, o, {}, stats);
   contract(PJ, PF, B, o);
   return (A - B).rowwise().norm().maxCoeff() / diagonal(PV);
 }
 
-// Measured: 4e-2 when L is recomputed every iteration (the default), 1e-5 when it is fixed;
-// with a fixed L the area only shrinks, so no iteration is dropped.
-TEST(Contraction, FixedLaplacianIsWellConditioned) {
-  ContractionStats st;
-  EXPECT_LT(contraction_jitter_response(true, &st), 1e-3);
-  EXPECT_FALSE(st.reverted);
-  EXPECT_LT(st.volume_ratio, 1e-3);
-  std::printf("jitter response: fixed L %.2e, recomputed L %.2e\n",
-              contraction_jitter_response(true, nullptr),
-              contraction_jitter_response(false, nullptr));
+// Measured: 4.4e-2 with the cotangent Laplacian recomputed every iteration (the default),
+// 1.1e-5 with it fixed, 1.5e-5 with the intrinsic Delaunay one; with a fixed L the area
+// only shrinks, so no iteration is dropped; the intrinsic one contracts further.
+TEST(Contraction, FixedAndIntrinsicDelaunayLaplaciansAreWellConditioned) {
+  ContractionStats fixed, idt, cot;
+  const double f = contraction_jitter_response(ContractionLaplacian::fixed, &fixed);
+  EXPECT_LT(f, 1e-3);
+  EXPECT_FALSE(fixed.reverted);
+  EXPECT_LT(fixed.volume_ratio, 1e-3);
+  const double i = contraction_jitter_response(ContractionLaplacian::intrinsic_delaunay, &idt);
+  EXPECT_LT(i, 1e-3);
+  const double c = contraction_jitter_response(ContractionLaplacian::cotangent, &cot);
+  EXPECT_LT(idt.area_ratio, 0.5 * cot.area_ratio);
+  std::printf(
+      "jitter response: cotangent %.2e, fixed %.2e, intrinsic Delaunay %.2e; area ratio: "
+      "cotangent %.3f, intrinsic Delaunay %.3f\n",
+      c, f, i, cot.area_ratio, idt.area_ratio);
+}
+
+// On meshes with slivers (man's QEM proxy, contracted once) the intrinsic Delaunay
+// Laplacian has no negative edge weight, rows summing to zero, and is symmetric; on an
+// already Delaunay mesh (a regular octahedron) it is the cotangent Laplacian.
+TEST(Laplacian, IntrinsicDelaunayHasNonNegativeWeights) {
+  Mesh m = load("man.off");
+  Eigen::MatrixXd V = m.V / diagonal(m.V), PV, C;
+  Eigen::MatrixXi PF;
+  Eigen::VectorXi map;
+  decimate(V, m.F, PV, PF, map);
+  ContractionOptions one;
+  one.max_iterations = 1;
+  contract(PV, PF, C, one);
+  Eigen::SparseMatrix<double> L, Lc;
+  cotangent_laplacian(C, PF, Lc);
+  int negative_cot = 0;
+  for (int k = 0; k < Lc.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Lc, k); it; ++it)
+      negative_cot += it.row() != it.col() && it.value() < 0;
+  EXPECT_GT(negative_cot, 0);  // the premise: the contracted mesh has obtuse pairs
+  EXPECT_GT(intrinsic_delaunay_laplacian(C, PF, L), 0);
+  double worst_row = 0;
+  int negative = 0;
+  for (int k = 0; k < L.outerSize(); ++k) {
+    double sum = 0;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, k); it; ++it) {
+      sum += it.value();
+      negative += it.row() != it.col() && it.value() < -1e-9;
+    }
+    worst_row = std::max(worst_row, std::abs(sum));
+  }
+  EXPECT_EQ(negative, 0);
+  EXPECT_LT(worst_row, 1e-9);
+  EXPECT_LT((Eigen::SparseMatrix<double>(L.transpose()) - L).norm(), 1e-9);
+
+  Eigen::MatrixXd OV;
+  Eigen::MatrixXi OF;
+  test::octahedron(OV, OF);
+  cotangent_laplacian(OV, OF, Lc);
+  EXPECT_EQ(intrinsic_delaunay_laplacian(OV, OF, L), 0);
+  EXPECT_LT((Eigen::MatrixXd(L) - Eigen::MatrixXd(Lc)).norm(), 1e-12);
 }
 
 // ---- the joint tree on every character ----
@@ -252,7 +301,7 @@ TEST(Skeleton, DISABLED_ResolutionIndependentUnderLoopSubdivision) {
   EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
 }
 
-// The measured alternative (RigOptions::remesh_proxy + fixed_laplacian, off by default):
+// The measured alternative (RigOptions::remesh_proxy + the fixed Laplacian, off by default):
 // on man and homer it meets every quality rule, and man's leaves stay within 0.03
 // diagonals after one Loop subdivision (0.013; joints 0.052, the bound is 0.03). On
 // elephant and camel it loses the tails and two of elephant's feet, hence not the default.
@@ -260,7 +309,7 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
   RigOptions o;
   o.compute_weights = false;
   o.remesh_proxy = true;
-  o.fixed_laplacian = true;
+  o.contraction_laplacian = ContractionLaplacian::fixed;
   for (const char* name : {"man.off", "homer.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load(name);
