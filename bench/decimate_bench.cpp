@@ -16,6 +16,8 @@
 
 #include <Eigen/Geometry>
 
+#include "bench/bench_util.h"
+#include "core/contraction.h"  // signed_volume
 #include "core/decimate.h"
 #include "core/error.h"
 #include "core/intake.h"
@@ -28,19 +30,6 @@ double cpu_seconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-uint64_t fnv(uint64_t h, const void* p, size_t n) {
-  const unsigned char* b = static_cast<const unsigned char*>(p);
-  for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  return h;
-}
-
-double volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  double s = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    s += Eigen::Vector3d(V.row(F(f, 0))).dot(Eigen::Vector3d(V.row(F(f, 1))).cross(Eigen::Vector3d(V.row(F(f, 2)))));
-  return s / 6;
 }
 
 double rms_plane_distance(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
@@ -71,11 +60,18 @@ int main(int argc, char** argv) {
   DecimateOptions opt;
   for (int i = 2; i + 1 < argc; i += 2) {
     std::string a = argv[i];
-    if (a == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--target") opt.target_vertices = std::atoi(argv[i + 1]);
-    else if (a == "--split-keep") opt.split_keep = std::atoi(argv[i + 1]);
-    else if (a == "--split-above") opt.split_above = std::atoi(argv[i + 1]);
-    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+    if (a == "--runs")
+      runs = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--target")
+      opt.target_vertices = std::atoi(argv[i + 1]);
+    else if (a == "--split-keep")
+      opt.split_keep = std::atoi(argv[i + 1]);
+    else if (a == "--split-above")
+      opt.split_above = std::atoi(argv[i + 1]);
+    else {
+      std::fprintf(stderr, "unknown option %s\n", a.c_str());
+      return 2;
+    }
   }
   try {
     Mesh mesh = read_mesh_file(argv[1]);
@@ -98,19 +94,20 @@ int main(int argc, char** argv) {
       best_cpu = std::min(best_cpu, cpu);
       best_wall = std::min(best_wall, wall);
       h = 14695981039346656037ull;
-      h = fnv(h, DV.data(), sizeof(double) * DV.size());
-      h = fnv(h, DF.data(), sizeof(int) * DF.size());
-      h = fnv(h, map.data(), sizeof(int) * map.size());
+      h = bench::fnv(h, DV.data(), sizeof(double) * DV.size());
+      h = bench::fnv(h, DF.data(), sizeof(int) * DF.size());
+      h = bench::fnv(h, map.data(), sizeof(int) * map.size());
       nv = DV.rows();
       rms = rms_plane_distance(V, mesh.F, DV, map);
-      vol = volume(DV, DF) / volume(V, mesh.F);
+      vol = signed_volume(DV, DF) / signed_volume(V, mesh.F);
     }
     rusage u{};
     getrusage(RUSAGE_SELF, &u);
-    std::printf("vertices %ld -> %ld  cpu %.3f s  wall %.3f s  peak %.0f MB  hash %016llx  "
-                "rms plane distance %.3e  volume ratio %.4f\n",
-                long(mesh.V.rows()), long(nv), best_cpu, best_wall, u.ru_maxrss / 1024.0,
-                (unsigned long long)h, rms, vol);
+    std::printf(
+        "vertices %ld -> %ld  cpu %.3f s  wall %.3f s  peak %.0f MB  hash %016llx  "
+        "rms plane distance %.3e  volume ratio %.4f\n",
+        long(mesh.V.rows()), long(nv), best_cpu, best_wall, u.ru_maxrss / 1024.0,
+        (unsigned long long)h, rms, vol);
   } catch (const Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -16,7 +16,9 @@
 
 #include <Eigen/Geometry>
 
+#include "bench/bench_util.h"
 #include "core/closest_point.h"
+#include "core/contraction.h"  // signed_volume
 #include "core/intake.h"
 #include "core/remesh.h"
 #include "core/subdivide.h"
@@ -24,20 +26,6 @@
 using namespace meshrig;
 
 namespace {
-
-uint64_t fnv(uint64_t h, const void* p, size_t n) {
-  const unsigned char* b = static_cast<const unsigned char*>(p);
-  for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  return h;
-}
-
-double volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  double s = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    s += Eigen::Vector3d(V.row(F(f, 0)))
-             .dot(Eigen::Vector3d(V.row(F(f, 1))).cross(Eigen::Vector3d(V.row(F(f, 2)))));
-  return s / 6;
-}
 
 double area(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   double s = 0;
@@ -129,9 +117,9 @@ int main(int argc, char** argv) {
   for (Eigen::Index i = 0; i < V.rows(); ++i)
     map_max = std::max(map_max, (V.row(i) - RV.row(map[i])).norm() / L);
   uint64_t h = 1469598103934665603ull;
-  h = fnv(h, RV.data(), sizeof(double) * RV.size());
-  h = fnv(h, RF.data(), sizeof(int) * RF.size());
-  h = fnv(h, map.data(), sizeof(int) * map.size());
+  h = bench::fnv(h, RV.data(), sizeof(double) * RV.size());
+  h = bench::fnv(h, RF.data(), sizeof(int) * RF.size());
+  h = bench::fnv(h, map.data(), sizeof(int) * map.size());
   std::printf("%s levels=%d: %ld v -> %ld v (target %d, %d iterations) in %.4f s (CPU %.4f s)\n",
               argv[1], levels, long(V.rows()), long(RV.rows()), o.target_vertices, o.iterations,
               best, best_cpu);
@@ -142,7 +130,7 @@ int main(int argc, char** argv) {
               min_angle, below[0], below[1], below[2], long(RF.rows()), 100.0 * six / RV.rows());
   std::printf("  output->input max %.5f p99 %.5f; input->output max %.5f p99 %.5f (diagonals)\n",
               out_max, out_p99, in_max, in_p99);
-  std::printf("  volume ratio %.5f; map max %.3f L; hash %016llx\n", volume(RV, RF) / volume(V, F),
-              map_max, (unsigned long long)h);
+  std::printf("  volume ratio %.5f; map max %.3f L; hash %016llx\n",
+              signed_volume(RV, RF) / signed_volume(V, F), map_max, (unsigned long long)h);
   return 0;
 }

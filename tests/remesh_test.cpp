@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "core/closest_point.h"
+#include "core/contraction.h"  // signed_volume
 #include "core/error.h"
 #include "core/intake.h"
 #include "core/remesh.h"
@@ -61,15 +62,6 @@ double area(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   for (int f = 0; f < F.rows(); ++f) {
     const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
     s += 0.5 * (b - a).cross(c - a).norm();
-  }
-  return s;
-}
-
-double volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  double s = 0;
-  for (int f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    s += a.dot(b.cross(c)) / 6;
   }
   return s;
 }
@@ -186,7 +178,7 @@ TEST(Remesh, QualityOnSharedMeshes) {
     EXPECT_TRUE(d.orientation_consistent);
     EXPECT_EQ(d.components, 1u);
     EXPECT_EQ(d.genus, before.genus);
-    EXPECT_GT(volume(r.V, r.F), 0);  // still outward
+    EXPECT_GT(signed_volume(r.V, r.F), 0);  // still outward
     // Count: measured 2960 (elephant's subdivision) .. 3015 (man).
     EXPECT_NEAR(double(r.V.rows()), 3000.0, 300.0);
     // Edges: measured 99.8% or more within [0.6 L, 1.4 L], all within [0.44 L, 1.60 L] (the
@@ -226,7 +218,7 @@ TEST(Remesh, QualityOnSharedMeshes) {
     EXPECT_LT(in_out.back(), c.max_in_to_out);
     EXPECT_LT(percentile(in_out, 0.99), c.p99_in_to_out);
     // Volume: measured within 0.6% (man), 0.35% on the others.
-    const double vr = volume(r.V, r.F) / volume(in.V, in.F);
+    const double vr = signed_volume(r.V, r.F) / signed_volume(in.V, in.F);
     EXPECT_NEAR(vr, 1.0, 0.01);
     // Map: every input vertex, a valid row near it, on its own sheet (normals agree).
     ASSERT_EQ(r.map.size(), in.V.rows());
@@ -294,7 +286,7 @@ TEST(Remesh, AdaptiveKeepsFingers) {
               percentile(in_out, 0.99));
   EXPECT_LT(in_out.back(), 0.026);
   EXPECT_LT(distances(r.V, in.V, in.F).back(), 0.002);
-  EXPECT_NEAR(volume(r.V, r.F) / volume(in.V, in.F), 1.0, 0.01);
+  EXPECT_NEAR(signed_volume(r.V, r.F) / signed_volume(in.V, in.F), 1.0, 0.01);
   int thin = 0;
   for (int f = 0; f < r.F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
@@ -350,7 +342,7 @@ TEST(Remesh, SmallTargetsKeepTopology) {
 // the result is consistently oriented, outward.
 TEST(Remesh, InconsistentOrientationIsFixed) {
   Input in = load("knot1.off");
-  const double before = volume(in.V, in.F);
+  const double before = signed_volume(in.V, in.F);
   for (int f = 0; f < in.F.rows(); f += 3) std::swap(in.F(f, 1), in.F(f, 2));
   ASSERT_FALSE(diagnose_remeshed(in.V, in.F).orientation_consistent);
   const Result r = remesh(in, 1000);
@@ -358,14 +350,14 @@ TEST(Remesh, InconsistentOrientationIsFixed) {
   EXPECT_TRUE(d.closed_manifold());
   EXPECT_TRUE(d.orientation_consistent);
   EXPECT_EQ(d.genus, std::vector<int>{1});
-  EXPECT_NEAR(volume(r.V, r.F) / before, 1.0, 0.02);
+  EXPECT_NEAR(signed_volume(r.V, r.F) / before, 1.0, 0.02);
   Input cube;
   const Mesh m = read_mesh_file(test::mesh_path("hard/cube-shuffled.off").string());
   cube.V = m.V;
   cube.F = m.F;
   const Result c = remesh(cube, 500);
   EXPECT_TRUE(diagnose_remeshed(c.V, c.F).orientation_consistent);
-  EXPECT_GT(volume(c.V, c.F), 0);
+  EXPECT_GT(signed_volume(c.V, c.F), 0);
 }
 
 TEST(Remesh, CancelThrows) {

@@ -303,7 +303,7 @@ TEST(Skeleton, DISABLED_ResolutionIndependentUnderLoopSubdivision) {
 
 // The measured alternative (RigOptions::remesh_proxy + the fixed Laplacian, off by default):
 // on man and homer it meets every quality rule, and man's leaves stay within 0.03
-// diagonals after one Loop subdivision (0.013; joints 0.052, the bound is 0.03). On
+// diagonals after one Loop subdivision (0.019; joints 0.062, the bound is 0.03). On
 // elephant and camel it loses the tails and two of elephant's feet, hence not the default.
 TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
   RigOptions o;
