@@ -14,7 +14,6 @@
 #include "core/error.h"
 #include "core/intake.h"
 #include "core/pipeline.h"
-#include "core/subdivide.h"
 #include "tests/skeleton_quality.h"
 
 using namespace meshrig;
@@ -91,12 +90,7 @@ int main(int argc, char** argv) {
         std::snprintf(label, sizeof label, "jitter %.0e", a);
         row(name.c_str(), label, ref, skeleton_of(j, opt), diag);
       }
-      Mesh sub;
-      loop_subdivide(m.V, m.F, SubdivideOptions{1}, sub.V, sub.F);
-      sub.input_V = sub.V;
-      sub.input_F = sub.F;
-      sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
-      row(name.c_str(), "Loop x1", ref, skeleton_of(sub, opt), diag);
+      row(name.c_str(), "Loop x1", ref, skeleton_of(quality::subdivided(m, 1), opt), diag);
     }
   } catch (const Error& e) {
     std::fprintf(stderr, "stability_bench: %s\n", e.what());

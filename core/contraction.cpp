@@ -54,7 +54,7 @@ void contract(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F, Eigen::Matr
   Eigen::Index analyzed_nnz = -1;
   Eigen::MatrixXd cur = V;
   double prev_area = area0;
-  Eigen::SparseMatrix<double> L, H(n, n);
+  Eigen::SparseMatrix<double> L, LtL, H(n, n);
   for (int it = 0; it < opt.max_iterations; ++it) {
     progress.report("contraction", double(it) / opt.max_iterations);
     bool new_pattern = false;
@@ -64,8 +64,11 @@ void contract(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F, Eigen::Matr
     } else if (it == 0 || opt.laplacian == ContractionLaplacian::cotangent) {
       cotangent_laplacian(cur, F, L);
     }
-    Eigen::SparseMatrix<double> Lt = L.transpose();
-    Eigen::SparseMatrix<double> A = (wl * wl) * (Lt * L);
+    if (it == 0 || opt.laplacian != ContractionLaplacian::fixed) {  // a fixed L: L^T L once
+      Eigen::SparseMatrix<double> Lt = L.transpose();
+      LtL = Lt * L;
+    }
+    Eigen::SparseMatrix<double> A = (wl * wl) * LtL;
     std::vector<Eigen::Triplet<double>> diag_t;
     diag_t.reserve(n);
     for (int i = 0; i < n; ++i) diag_t.emplace_back(i, i, wh[i] * wh[i]);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/point_grid.h"
 #include "core/winding_number.h"
 
 namespace meshrig {
@@ -354,19 +355,8 @@ namespace {
 // vertex's area-weighted normal; depth > 0 below the surface.
 class InputSurface {
  public:
-  InputSurface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : V_(V) {
-    lo_ = V.colwise().minCoeff().transpose();
-    Eigen::Vector3d ext = V.colwise().maxCoeff().transpose() - lo_;
-    cell_ = std::max(ext.maxCoeff() / std::max(1.0, std::cbrt(double(V.rows()) / 4.0)), 1e-12);
-    for (int a = 0; a < 3; ++a) dim_[a] = std::max(1, int(ext[a] / cell_) + 1);
-    std::vector<int> count(size_t(dim_[0]) * dim_[1] * dim_[2] + 1, 0);
-    for (Eigen::Index v = 0; v < V.rows(); ++v) ++count[index(cell_of(V.row(v).transpose())) + 1];
-    for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-    start_ = count;
-    order_.resize(V.rows());
-    for (Eigen::Index v = 0; v < V.rows(); ++v)
-      order_[count[index(cell_of(V.row(v).transpose()))]++] = int(v);
-    N_ = Eigen::MatrixXd::Zero(V.rows(), 3);
+  InputSurface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
+      : V_(V), grid_(V, cell_size(V)), N_(Eigen::MatrixXd::Zero(V.rows(), 3)) {
     for (int f = 0; f < F.rows(); ++f) {
       Eigen::Vector3d x = V.row(F(f, 0)), y = V.row(F(f, 1)), z = V.row(F(f, 2));
       Eigen::RowVector3d n = (y - x).cross(z - x).transpose();
@@ -375,44 +365,21 @@ class InputSurface {
   }
   // Signed depth of p below the surface at its nearest vertex; its normal in n.
   double depth(const Eigen::Vector3d& p, Eigen::Vector3d& n) const {
-    const std::array<int, 3> c = cell_of(p);
-    int best = -1;
-    double bd = std::numeric_limits<double>::infinity();
-    for (int r = 0;; ++r) {  // shells of cells until none can hold a nearer vertex
-      for (int x = c[0] - r; x <= c[0] + r; ++x)
-        for (int y = c[1] - r; y <= c[1] + r; ++y)
-          for (int z = c[2] - r; z <= c[2] + r; ++z) {
-            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r)
-              continue;
-            if (x < 0 || y < 0 || z < 0 || x >= dim_[0] || y >= dim_[1] || z >= dim_[2]) continue;
-            int i = index({x, y, z});
-            for (int k = start_[i]; k < start_[i + 1]; ++k) {
-              double d = (V_.row(order_[k]).transpose() - p).squaredNorm();
-              if (d < bd || (d == bd && order_[k] < best)) bd = d, best = order_[k];
-            }
-          }
-      if (best >= 0 && std::sqrt(bd) <= r * cell_) break;
-      if (r > dim_[0] + dim_[1] + dim_[2]) break;
-    }
+    const int best = grid_.nearest(p, [](int) { return true; });
     n = N_.row(best).transpose();
     if (n.norm() > 0) n.normalize();
     return (V_.row(best).transpose() - p).dot(n);
   }
 
  private:
-  std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
-    std::array<int, 3> c;
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::clamp(int(std::floor((p[a] - lo_[a]) / cell_)), 0, dim_[a] - 1);
-    return c;
+  // About four vertices per cell along the bounding box's longest side, cubed.
+  static double cell_size(const Eigen::MatrixXd& V) {
+    const double ext = (V.colwise().maxCoeff() - V.colwise().minCoeff()).maxCoeff();
+    return std::max(ext / std::max(1.0, std::cbrt(double(V.rows()) / 4.0)), 1e-12);
   }
-  int index(const std::array<int, 3>& c) const { return (c[0] * dim_[1] + c[1]) * dim_[2] + c[2]; }
   const Eigen::MatrixXd& V_;
+  PointGrid grid_;
   Eigen::MatrixXd N_;
-  Eigen::Vector3d lo_;
-  double cell_ = 1;
-  std::array<int, 3> dim_{1, 1, 1};
-  std::vector<int> start_, order_;
 };
 
 // Samples of bone a -> b below `min_depth`; the shallowest of them in worst.

@@ -9,7 +9,9 @@
 #include <Eigen/Geometry>
 
 #include "core/closest_point.h"
+#include "core/contraction.h"  // signed_volume
 #include "core/error.h"
+#include "core/point_grid.h"
 
 namespace meshrig {
 
@@ -377,14 +379,7 @@ class Remesher {
     }
   }
 
-  bool has_edge(int c, int d) const {
-    int e = VH_[c];
-    do {
-      if (C_[next(e)] == d) return true;
-      e = O_[prev(e)];
-    } while (e != VH_[c]);
-    return false;
-  }
+  bool has_edge(int c, int d) const { return find_halfedge(c, d) >= 0; }
 
   // Flips the edge of h when that brings the four valences closer to 6 (sum of squared
   // deviations), the new diagonal is not an edge yet, and the two new faces are
@@ -554,81 +549,19 @@ std::vector<Vec3> vertex_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi
   return N;
 }
 
-// For each row of V, the nearest row of RV whose normal agrees (searched within `reach`),
-// else the plain nearest. A uniform grid of cell size `cell` over RV.
+// For each row of V, the nearest row of RV whose normal agrees (within `reach`), else the
+// plain nearest. A uniform grid of cell size `cell` over RV.
 void nearest_agreeing(const Eigen::MatrixXd& V, const std::vector<Vec3>& N,
                       const Eigen::MatrixXd& RV, const std::vector<Vec3>& RN, double cell,
                       double reach, Eigen::VectorXi& map) {
-  const Vec3 lo = RV.colwise().minCoeff().transpose();
-  const Vec3 hi = RV.colwise().maxCoeff().transpose();
-  int dim[3];
-  for (int k = 0; k < 3; ++k)
-    dim[k] = std::max(1, std::min(1024, int(std::floor((hi[k] - lo[k]) / cell)) + 1));
-  auto coord = [&](double x, int k) {
-    const int c = int(std::floor((x - lo[k]) / cell));
-    return std::clamp(c, 0, dim[k] - 1);
-  };
-  const size_t cells = size_t(dim[0]) * dim[1] * dim[2];
-  std::vector<int> start(cells + 1, 0), items(RV.rows());
-  auto id = [&](int x, int y, int z) { return (size_t(z) * dim[1] + y) * dim[0] + x; };
-  std::vector<size_t> of(RV.rows());
-  for (int i = 0; i < RV.rows(); ++i) {
-    of[i] = id(coord(RV(i, 0), 0), coord(RV(i, 1), 1), coord(RV(i, 2), 2));
-    ++start[of[i] + 1];
-  }
-  for (size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int i = 0; i < RV.rows(); ++i) items[fill[of[i]]++] = i;
-  }
-  const int max_ring = std::max(dim[0], std::max(dim[1], dim[2]));
+  const PointGrid grid(RV, cell);
   map.resize(V.rows());
   for (int i = 0; i < V.rows(); ++i) {
     const Vec3 p = V.row(i).transpose();
-    const int cx = coord(p[0], 0), cy = coord(p[1], 1), cz = coord(p[2], 2);
-    double best_any = HUGE_VAL, best_ok = HUGE_VAL;
-    int any = -1, ok = -1;
-    for (int r = 0; r <= max_ring; ++r) {
-      for (int z = cz - r; z <= cz + r; ++z) {
-        if (z < 0 || z >= dim[2]) continue;
-        for (int y = cy - r; y <= cy + r; ++y) {
-          if (y < 0 || y >= dim[1]) continue;
-          const bool shell_yz = z == cz - r || z == cz + r || y == cy - r || y == cy + r;
-          for (int x = cx - r; x <= cx + r; x += (shell_yz || r == 0) ? 1 : 2 * r) {
-            if (x < 0 || x >= dim[0]) continue;
-            const size_t c = id(x, y, z);
-            for (int s = start[c]; s < start[c + 1]; ++s) {
-              const int j = items[s];
-              const double d = (RV.row(j).transpose() - p).squaredNorm();
-              if (d < best_any || (d == best_any && j < any)) {
-                best_any = d;
-                any = j;
-              }
-              if (RN[j].dot(N[i]) > 0 && (d < best_ok || (d == best_ok && j < ok))) {
-                best_ok = d;
-                ok = j;
-              }
-            }
-          }
-        }
-      }
-      // Points not yet seen are at least r cells away (p lies in the centre cell, or
-      // outside the grid, which only makes them farther).
-      const double seen = double(r) * cell;
-      if (ok >= 0 && best_ok <= seen * seen) break;
-      if (seen >= reach && any >= 0 && best_any <= seen * seen) break;
-    }
-    map[i] = ok >= 0 && best_ok <= reach * reach ? ok : any;
+    const int ok = grid.nearest(
+        p, [&](int j) { return RN[j].dot(N[i]) > 0; }, reach);
+    map[i] = ok >= 0 ? ok : grid.nearest(p, [](int) { return true; });
   }
-}
-
-double signed_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  double s = 0;
-  for (int f = 0; f < F.rows(); ++f) {
-    const Vec3 a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    s += a.dot(b.cross(c));
-  }
-  return s / 6;
 }
 
 // G: F with faces flipped so that each edge runs both ways (breadth first from the first

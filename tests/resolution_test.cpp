@@ -21,16 +21,6 @@ Mesh load(const std::string& name) {
   return read_mesh_file(test::mesh_path(name).string());
 }
 
-// The mesh after `levels` Loop subdivisions, as if read from a file (no welding needed).
-Mesh subdivided(const Mesh& m, int levels) {
-  Mesh sub;
-  loop_subdivide(m.V, m.F, SubdivideOptions{levels}, sub.V, sub.F);
-  sub.input_V = sub.V;
-  sub.input_F = sub.F;
-  sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
-  return sub;
-}
-
 // Which of issue 3's checks a test asserts.
 struct Checks {
   bool tree = false;         // one tree, 8-80 joints
@@ -47,7 +37,7 @@ struct Checks {
 // The inside check runs on the subdivided mesh: the one that was rigged.
 void expect_quality_after_subdivision(const std::string& name, int levels, Checks checks) {
   const Mesh base = load(name);
-  const Mesh sub = subdivided(base, levels);
+  const Mesh sub = quality::subdivided(base, levels);
   const double diag = quality::diagonal(base.V);
   const double moved =
       (base.V - sub.V.topRows(base.V.rows())).rowwise().norm().maxCoeff();  // old vertices first

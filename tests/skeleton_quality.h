@@ -19,6 +19,7 @@
 
 #include "core/mesh.h"
 #include "core/skeleton.h"
+#include "core/subdivide.h"
 #include "core/winding_number.h"
 
 namespace meshrig::quality {
@@ -35,6 +36,16 @@ inline std::vector<int> leaves(const Skeleton& s) {
   for (size_t j = 0; j < s.joints.size(); ++j)
     if (nchild[j] == 0) out.push_back(int(j));
   return out;
+}
+
+// The mesh after `levels` Loop subdivisions, as if read from a file (no welding needed).
+inline Mesh subdivided(const Mesh& m, int levels) {
+  Mesh sub;
+  loop_subdivide(m.V, m.F, SubdivideOptions{levels}, sub.V, sub.F);
+  sub.input_V = sub.V;
+  sub.input_F = sub.F;
+  sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
+  return sub;
 }
 
 // Joint positions: all, or only the joints listed in `only`.

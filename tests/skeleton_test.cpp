@@ -284,11 +284,7 @@ TEST(Skeleton, DISABLED_LeafJointAtEveryNamedExtremityStillFailing) {
 // is 0.03): the curve skeleton's junctions and root differ between the two proxies.
 TEST(Skeleton, DISABLED_ResolutionIndependentUnderLoopSubdivision) {
   Mesh m = load("homer.off");
-  Mesh sub;
-  loop_subdivide(m.V, m.F, SubdivideOptions{1}, sub.V, sub.F);
-  sub.input_V = sub.V;
-  sub.input_F = sub.F;
-  sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
+  const Mesh sub = quality::subdivided(m, 1);
   RigOptions o;
   o.compute_weights = false;
   const Skeleton& a = rig_of("homer.off").skeleton;
@@ -310,6 +306,7 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
   o.compute_weights = false;
   o.remesh_proxy = true;
   o.contraction_laplacian = ContractionLaplacian::fixed;
+  Skeleton a;  // man's
   for (const char* name : {"man.off", "homer.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load(name);
@@ -318,14 +315,10 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
     EXPECT_GE(s.joints.size(), 8u);
     quality::expect_inside(m.V, m.F, s);
     quality::expect_extremities(name, m, s);
+    if (std::string(name) == "man.off") a = s;
   }
   const Mesh m = load("man.off");
-  Mesh sub;
-  loop_subdivide(m.V, m.F, SubdivideOptions{1}, sub.V, sub.F);
-  sub.input_V = sub.V;
-  sub.input_F = sub.F;
-  sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
-  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(sub, o).skeleton;
+  const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
   std::vector<int> la = leaves(a), lb = leaves(b);
   EXPECT_EQ(la.size(), lb.size());
   EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
