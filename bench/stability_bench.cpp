@@ -5,7 +5,6 @@
 // diagonals, for A = 1e-6 .. 1e-3, and (b) the mesh after one Loop subdivision (issue 3's bound:
 // 0.03), and prints each variant's joint and leaf counts and the Hausdorff distances (in diagonals)
 // of its leaves and of all its joints to those of the mesh as read.
-#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -81,11 +80,7 @@ int main(int argc, char** argv) {
       row(name.c_str(), "as read", ref, ref, diag);
       for (double a : {1e-6, 1e-5, 1e-4, 1e-3}) {
         Mesh j = m;
-        std::uint32_t x = 12345;
-        for (Eigen::Index i = 0; i < j.V.size(); ++i) {
-          x = x * 1103515245u + 12345u;
-          j.V.data()[i] += a * diag * (((x >> 8) & 0xffff) / 65535.0 - 0.5);
-        }
+        quality::jitter(j.V, a * diag);
         char label[32];
         std::snprintf(label, sizeof label, "jitter %.0e", a);
         row(name.c_str(), label, ref, skeleton_of(j, opt), diag);

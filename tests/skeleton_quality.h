@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <map>
@@ -46,6 +47,16 @@ inline Mesh subdivided(const Mesh& m, int levels) {
   sub.input_F = sub.F;
   sub.input_to_welded = Eigen::VectorXi::LinSpaced(sub.V.rows(), 0, int(sub.V.rows()) - 1);
   return sub;
+}
+
+// Moves every coordinate of V by a deterministic pseudo-random offset in
+// [-amplitude/2, amplitude/2] (the same sequence on every call).
+inline void jitter(Eigen::MatrixXd& V, double amplitude) {
+  std::uint32_t x = 12345;
+  for (Eigen::Index i = 0; i < V.size(); ++i) {
+    x = x * 1103515245u + 12345u;
+    V.data()[i] += amplitude * (((x >> 8) & 0xffff) / 65535.0 - 0.5);
+  }
 }
 
 // Joint positions: all, or only the joints listed in `only`.

@@ -4,7 +4,6 @@
 
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <queue>
@@ -159,11 +158,7 @@ double contraction_jitter_response(ContractionLaplacian laplacian, ContractionSt
   Eigen::VectorXi map;
   decimate(V, m.F, PV, PF, map);
   PJ = PV;
-  std::uint32_t x = 12345;
-  for (Eigen::Index i = 0; i < PJ.size(); ++i) {
-    x = x * 1103515245u + 12345u;
-    PJ.data()[i] += 1e-5 * (((x >> 8) & 0xffff) / 65535.0 - 0.5);
-  }
+  quality::jitter(PJ, 1e-5);
   ContractionOptions o;
   o.laplacian = laplacian;
   Eigen::MatrixXd A, B;
