@@ -119,6 +119,11 @@ JobOptions parse_options(const json& j, const JobOptions& base) {
       std::transform(a.begin(), a.end(), a.begin(), [](unsigned char c) { return std::tolower(c); });
       if (a != "y" && a != "z") bad("options.up_axis must be \"y\" or \"z\"");
       o.up_axis = a;
+    } else if (k == "extraction") {
+      const std::string m = v.is_string() ? v.get<std::string>() : "";
+      if (m != "default" && m != "stable")
+        bad("options.extraction must be \"default\" or \"stable\", got " + v.dump());
+      o.extraction = m;
     } else if (k == "outputs") {
       if (!v.is_array() || v.empty()) bad("options.outputs must be a non-empty array of output names");
       std::vector<std::string> want;
@@ -134,7 +139,7 @@ JobOptions parse_options(const json& j, const JobOptions& base) {
         if (std::find(want.begin(), want.end(), s) != want.end()) o.outputs.push_back(s);
     } else {
       bad("unknown option \"" + k +
-          "\" (max_influences, detail, max_joints, fill_holes, up_axis, outputs)");
+          "\" (max_influences, detail, max_joints, fill_holes, up_axis, extraction, outputs)");
     }
   }
   return o;
@@ -149,7 +154,8 @@ JobOptions parse_options(const std::string& text, const JobOptions& base) {
 json options_json(const JobOptions& o) {
   return json{{"max_influences", o.max_influences}, {"detail", o.detail},
               {"max_joints", o.max_joints},         {"fill_holes", o.fill_holes},
-              {"up_axis", o.up_axis},               {"outputs", o.outputs}};
+              {"up_axis", o.up_axis},               {"extraction", o.extraction},
+              {"outputs", o.outputs}};
 }
 
 std::string normalize_format(const std::string& s) {

@@ -50,6 +50,7 @@ paths:
         - {name: max_joints, in: query, schema: {type: integer, minimum: 0, maximum: 1000}}
         - {name: fill_holes, in: query, description: "fill holes of at most N boundary edges first (true: 200; 0 or false: off)", schema: {oneOf: [{type: integer, minimum: 0, maximum: 1000}, {type: boolean}]}}
         - {name: up_axis, in: query, schema: {type: string, enum: [y, z]}}
+        - {name: extraction, in: query, description: "default, or stable (a remeshed proxy; see JobOptions)", schema: {type: string, enum: [default, stable]}}
         - {name: outputs, in: query, description: comma-separated output names, schema: {type: string, example: "skeleton.json,rig.glb"}}
       requestBody:
         required: true
@@ -349,6 +350,16 @@ components:
             uploaded; skeleton.json's `mesh` then tells `holes_filled` and
             `hole_edges_filled`. Jobs echo the number.
         up_axis: {type: string, enum: [y, z], default: y, description: COLLADA up axis}
+        extraction:
+          type: string
+          enum: [default, stable]
+          default: default
+          description: |
+            default: the skeleton is extracted from a QEM-decimated proxy with the cotangent
+            Laplacian. stable: from an isotropically remeshed proxy with the intrinsic
+            Delaunay Laplacian; its leaves stay within 0.03 bounding-box diagonals under
+            noise and Loop subdivision on man, homer and elephant, but thin tails (elephant's,
+            camel's) may be lost.
         outputs:
           type: array
           minItems: 1

@@ -339,6 +339,7 @@ HttpResponse Router::create_job(HttpRequest& q) {
     }
   }
   if (auto v = q.param("up_axis")) qopts["up_axis"] = *v;
+  if (auto v = q.param("extraction")) qopts["extraction"] = *v;
   if (auto v = q.param("outputs")) {
     json arr = json::array();
     std::stringstream ss(*v);

@@ -28,6 +28,19 @@ void validate(const RigOptions& o) {
     bad("proxy_vertices must be in 500..50000");
 }
 
+void set_extraction(RigOptions& o, const std::string& mode) {
+  if (mode == "default") {
+    o.remesh_proxy = false;
+    o.contraction_laplacian = ContractionLaplacian::cotangent;
+  } else if (mode == "stable") {
+    o.remesh_proxy = true;
+    o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
+  } else {
+    throw Error(ErrorCode::invalid_options,
+                "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
+  }
+}
+
 namespace {
 
 class StageTimer {

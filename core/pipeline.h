@@ -28,6 +28,12 @@ struct RigOptions {
   ContractionLaplacian contraction_laplacian = ContractionLaplacian::cotangent;
 };
 
+// The extraction modes of the CLI (--extraction) and the API (options.extraction):
+// "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy and the intrinsic
+// Delaunay Laplacian: leaves hold under jitter and subdivision, thin tails may be lost).
+// Throws invalid_options for another name.
+void set_extraction(RigOptions& options, const std::string& mode);
+
 struct RigResult {
   Skeleton skeleton;
   SkinWeights weights;                                        // empty when compute_weights is false

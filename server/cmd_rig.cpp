@@ -96,6 +96,10 @@ int cmd_rig(int argc, char** argv) {
                    {{"output", "DIR", "output directory (created if missing)", "", 'o'},
                     {"detail", "X", "0..1: fewer (0) to more (1) joints", "0.5"},
                     {"max-joints", "N", "at most N joints (0: no cap)", "0"},
+                    {"extraction", "MODE",
+                     "default, or stable (a remeshed proxy: the same leaves under noise and "
+                     "subdivision; thin tails may be lost)",
+                     "default"},
                     {"skeleton", "FILE", "skeleton JSON to skin with: skips the extraction", ""},
                     {"outputs", "LIST", "files to write, a subset of dae,glb,json", "dae,glb,json"},
                     {"max-influences", "N", "joints per vertex in the weights, 1..8", "4"},
@@ -118,6 +122,7 @@ int cmd_rig(int argc, char** argv) {
   options.detail = a.get_double("detail", 0.5, 0.0, 1.0);
   options.max_joints = int(a.get_int("max-joints", 0, 0, 10000));
   options.max_influences = int(a.get_int("max-influences", 4, 1, 8));
+  set_extraction(options, a.get_or("extraction", "default"));
   validate(options);
   const Outputs outputs = parse_outputs(a.get_or("outputs", "dae,glb,json"));
   ExportOptions export_options;

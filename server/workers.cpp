@@ -340,6 +340,7 @@ void WorkerPool::run(const std::string& id, bool claimed) {
     ro.detail = job.options.detail;
     ro.max_joints = job.options.max_joints;
     ro.max_influences = job.options.max_influences;
+    set_extraction(ro, job.options.extraction);
     ro.compute_weights = true;
     validate(ro);
     RigResult res;

@@ -283,6 +283,39 @@ TEST(Service, FillHolesOptionRigsAnOpenMesh) {
   EXPECT_EQ(error_code(r), "invalid_options");
 }
 
+// options.extraction: "stable" rigs with the remeshed proxy (another skeleton than the
+// default's), is echoed, keys the result cache apart from the default; other names are 400.
+TEST(Service, ExtractionOptionIsAppliedEchoedAndCachedApart) {
+  TempDir tmp;
+  Server s(tmp.path() / "data");
+  auto c = s.client();
+  const std::string homer = read_file(mesh_path("homer.off"));
+  auto r = upload(c, homer, "?name=homer.off&extraction=stable&outputs=skeleton.json");
+  ASSERT_EQ(r->status, 202) << r->body;
+  EXPECT_EQ(body_json(r)["options"]["extraction"], "stable");
+  const json st = wait_job(c, body_json(r)["id"], terminal);
+  ASSERT_EQ(st["state"], "succeeded") << st.dump();
+  const json df = wait_job(c, body_json(upload(c, homer, "?name=homer.off&outputs=skeleton.json"))["id"], terminal);
+  ASSERT_EQ(df["state"], "succeeded") << df.dump();
+  EXPECT_EQ(df["cached"], false);
+  EXPECT_EQ(df["options"]["extraction"], "default");
+  auto skeleton = [&](const json& job) {
+    auto g = c.Get(("/api/v1/jobs/" + job["id"].get<std::string>() + "/skeleton.json").c_str());
+    EXPECT_EQ(g->status, 200);
+    return json::parse(g->body)["joints"];
+  };
+  EXPECT_NE(skeleton(st), skeleton(df));
+  const json again = body_json(upload_multipart(c, homer, "homer.off",
+                                                R"({"extraction": "stable", "outputs": ["skeleton.json"]})"));
+  EXPECT_EQ(again["cached"], true) << again.dump();
+  EXPECT_EQ(skeleton(again), skeleton(st));
+  for (const char* bad : {R"({"extraction": "fast"})", R"({"extraction": 1})"}) {
+    auto e = upload_multipart(c, homer, "homer.off", bad);
+    EXPECT_EQ(e->status, 400) << bad;
+    EXPECT_EQ(error_code(e), "invalid_options") << bad;
+  }
+}
+
 TEST(Service, NotFinishedIs409AndQueueFullIs429) {
   TempDir tmp;
   Server s(tmp.path() / "data", {"--workers", "1", "--queue-capacity", "1", "--job-delay-ms", "3000"});

@@ -320,6 +320,32 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
             0.03 * diagonal(m.V));
 }
 
+// The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian):
+// one tree of 8-80 joints inside the mesh, with the named extremities of man and homer, and
+// after one Loop subdivision the same number of leaves within 0.03 diagonals (measured:
+// man 0.011, homer 0.021, elephant 0.012). Elephant's tail is lost in this mode (README).
+TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
+  RigOptions o;
+  o.compute_weights = false;
+  set_extraction(o, "stable");
+  for (const char* name : {"man.off", "homer.off", "elephant.off"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = load(name);
+    const Skeleton a = rig_mesh(m, o).skeleton;
+    expect_tree(a);
+    EXPECT_GE(a.joints.size(), 8u);
+    EXPECT_LE(a.joints.size(), 80u);
+    quality::expect_inside(m.V, m.F, a);
+    if (std::string(name) != "elephant.off") quality::expect_extremities(name, m, a);
+    const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
+    std::vector<int> la = leaves(a), lb = leaves(b);
+    EXPECT_EQ(la.size(), lb.size());
+    EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+              0.03 * diagonal(m.V));
+  }
+  EXPECT_THROW(set_extraction(o, "fast"), Error);
+}
+
 TEST(Skeleton, GenusOneKnotGivesATree) {
   RigOptions o;
   o.compute_weights = false;

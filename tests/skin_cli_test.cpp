@@ -73,6 +73,24 @@ TEST(SkinCli, OutputsPicksASubset) {
   }
 }
 
+// --extraction stable: another skeleton than the default, the same one on every run; an
+// unknown mode is an invalid_options usage error.
+TEST(SkinCli, ExtractionModeStableIsDeterministic) {
+  test::TempDir a, b, d;
+  const std::string homer = q(test::mesh_path("homer.off"));
+  for (const auto* dir : {&a, &b})
+    ASSERT_EQ(rig(homer + " -o " + q(dir->path()) + " --quiet --outputs json --extraction stable").exit_code, 0);
+  ASSERT_EQ(rig(homer + " -o " + q(d.path()) + " --quiet --outputs json").exit_code, 0);
+  const std::string sa = test::read_file(a.path() / "homer.skeleton.json");
+  EXPECT_EQ(sa, test::read_file(b.path() / "homer.skeleton.json"));
+  EXPECT_NE(json::parse(sa)["joints"], json::parse(test::read_file(d.path() / "homer.skeleton.json"))["joints"]);
+  EXPECT_GE(json::parse(sa)["joints"].size(), 8u);
+  const auto bad = rig(homer + " -o " + q(d.path()) + " --quiet --extraction fast");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("invalid_options"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("stable"), std::string::npos) << bad.err;
+}
+
 TEST(SkinCli, SkeletonFileSkipsExtractionAndIsValidated) {
   test::TempDir dir;
   const Mesh m = read_mesh_file(test::mesh_path("man.off").string());

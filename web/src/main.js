@@ -78,6 +78,7 @@ function options() {
     up_axis: $('opt-up').value,
   };
   if ($('opt-fill').checked) o.fill_holes = true;  // the server's default limit
+  if ($('opt-stable').checked) o.extraction = 'stable';
   return o;
 }
 
