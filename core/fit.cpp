@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geodesic_tips.h"
 #include "core/point_grid.h"
 #include "core/winding_number.h"
 
@@ -103,6 +104,19 @@ struct Surface {
     return is_inside(w, out);
   }
 };
+
+// How far (0..1) from `from` towards `to`, in 32 steps, the first stretch inside the mesh
+// by the margin reaches (from itself may be outside; the move never crosses a gap).
+double inside_stretch(const Surface& S, const WindingNumber& w, const Eigen::Vector3d& from,
+                      const Eigen::Vector3d& to) {
+  double f = 0;
+  for (int step = 1; step <= 32; ++step) {
+    const bool in = deep_inside(w, Eigen::Vector3d(from + (step / 32.0) * (to - from)), S.margin());
+    if (in) f = step / 32.0;
+    else if (f > 0) break;
+  }
+  return f;
+}
 
 struct Work {
   std::vector<Eigen::Vector3d> pos;
@@ -207,17 +221,93 @@ void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::Vector
     c /= ca;
     // Only outwards, unless the leaf is not (safely) inside: then to the cap centroid.
     if ((c - base).norm() <= (from - base).norm() && deep_inside(w, from, S.margin())) continue;
-    // In 32 steps towards the cap: the end of the first stretch inside by the margin (a
-    // leaf not safely inside may start outside; the move never crosses a gap in the mesh).
-    double f = 0;
-    for (int step = 1; step <= 32; ++step) {
-      const bool in = deep_inside(w, Eigen::Vector3d(from + (step / 32.0) * (c - from)), S.margin());
-      if (in) f = step / 32.0;
-      else if (f > 0) break;
-    }
+    const double f = inside_stretch(S, w, from, c);
     if (f > 0) moved[leaf] = from + f * (c - from);
   }
   k.pos = moved;
+}
+
+// A persistent geodesic tip with no leaf near it, inside the region of an end branch,
+// pulls that branch's leaf to the tip's cap: the branch's region may also hold part of
+// the body it hangs from (a thumb beside a fist), which the cap band of extend_leaves
+// then averages in.
+void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const WindingNumber& w,
+                    const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
+  if (!(opt.tip_persistence > 0)) return;
+  const int nj = int(k.pos.size());  // tips are matched against the leaves found before
+  std::vector<int> nchild = child_counts(k), only(nj, -1);
+  for (int j = 0; j < nj; ++j)
+    if (k.parent[j] >= 0) only[k.parent[j]] = j;
+  GeodesicTipsOptions gopt;
+  gopt.min_persistence = opt.tip_persistence * S.diag;
+  std::vector<std::vector<std::pair<int, double>>> graph(S.V.rows());
+  for (int v = 0; v < S.V.rows(); ++v)
+    for (int u : S.nb[v]) graph[v].push_back({u, (S.V.row(v) - S.V.row(u)).norm()});
+  for (const GeodesicTip& tip : geodesic_tips(S.V, F, gopt)) {
+    const Eigen::Vector3d p = S.V.row(tip.vertex).transpose();
+    const double reach = opt.tip_cover * std::min(tip.persistence, opt.tip_cover_cap * S.diag);
+    bool covered = false;
+    for (int j = 1; j < nj; ++j)
+      if (nchild[j] == 0 && (k.pos[j] - p).norm() <= reach) covered = true;
+    if (covered) continue;
+    // The leaf of the end branch whose region holds the tip.
+    int j = vertex_joint[tip.vertex];
+    if (j < 0 || j >= nj || k.parent[j] < 0) continue;
+    while (nchild[j] == 1) j = only[j];
+    if (nchild[j] != 0) continue;
+    std::vector<int> prev;
+    const std::vector<double> d = edge_geodesic(graph, tip.vertex, &prev);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double ca = 0;
+    for (int v = 0; v < S.V.rows(); ++v)
+      if (d[v] <= opt.tip_cap * S.diag) c += S.va[v] * S.V.row(v).transpose(), ca += S.va[v];
+    if (!(ca > 0)) continue;
+    c /= ca;
+    const double f = inside_stretch(S, w, k.pos[j], c);
+    if (!(f > 0)) continue;
+    k.pos[j] = k.pos[j] + f * (c - k.pos[j]);
+    // The branch's interior joints follow: spread along the surface path from the tip to
+    // the branch's top, each at the middle of the mesh's cross-section there.
+    std::vector<int> chain;  // interior joints, leaf side first
+    int top = k.parent[j];
+    while (top > 0 && nchild[top] == 1) chain.push_back(top), top = k.parent[top];
+    while (int(chain.size()) < opt.tip_chain_joints &&  // new joints next to the top
+           !(opt.max_joints > 0 && int(k.pos.size()) >= opt.max_joints)) {
+      const int below = chain.empty() ? j : chain.back(), id = int(k.pos.size());
+      k.pos.push_back(k.pos[top]);
+      k.parent.push_back(top);
+      k.parent[below] = id;
+      chain.push_back(id);
+    }
+    nchild = child_counts(k);
+    only.assign(k.pos.size(), -1);
+    for (size_t q = 0; q < k.pos.size(); ++q)
+      if (k.parent[q] >= 0) only[k.parent[q]] = int(q);
+    // Joint i (leaf side first) at geodesic distance (i + 1) / (m + 1) of the top's from
+    // the tip: the centroid of the band of the surface at about that distance, taken from
+    // the path's vertex there along the band (the cross-section, not the band's other parts).
+    std::vector<int> path = {S.nearest(k.pos[top])};
+    while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);  // top side ... tip
+    const double D = d[path.front()];
+    const int m = int(chain.size());
+    std::vector<char> seen(S.V.rows(), 0);
+    for (int i = 0; i < m; ++i) {
+      const double t = D * (i + 1) / (m + 1), h = 0.5 * D / (m + 1);
+      int start = path.front();
+      for (int v : path)
+        if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
+      std::vector<int> band = {start};
+      seen[start] = 1;
+      for (size_t q = 0; q < band.size(); ++q)
+        for (int u : S.nb[band[q]])
+          if (!seen[u] && std::abs(d[u] - t) <= h) seen[u] = 1, band.push_back(u);
+      Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+      double ma = 0;
+      for (int v : band) mid += S.va[v] * S.V.row(v).transpose(), ma += S.va[v], seen[v] = 0;
+      const Eigen::Vector3d straight = k.pos[top] + (k.pos[j] - k.pos[top]) * (double(m - i) / (m + 1));
+      k.pos[chain[i]] = ma > 0 && deep_inside(w, mid / ma, S.margin()) ? Eigen::Vector3d(mid / ma) : straight;
+    }
+  }
 }
 
 void split_bone(const Surface& S, const WindingNumber& w, Work& k, int child, int depth, const FitOptions& opt) {
@@ -316,6 +406,7 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
     k.parent.push_back(j.parent);
   }
   extend_leaves(S, inside, vertex_joint, k, opt);
+  leaves_to_tips(S, F, inside, vertex_joint, k, opt);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;
     if (!deep_inside(inside, k.pos[j], S.margin()) && S.medial(inside, k.pos[j], m)) k.pos[j] = m;

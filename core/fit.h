@@ -35,6 +35,16 @@ struct FitOptions {
   // A joint closer than this (diagonals) to its parent is merged into it (joints moved to
   // the same cross-section middle would give zero-length bones, which rigs cannot orient).
   double min_bone = 0.001;
+  // Geodesic tips (core/geodesic_tips) of at least this persistence (diagonals; 0: off)
+  // with no leaf within tip_cover * min(persistence, tip_cover_cap) pull the leaf of the
+  // end branch whose region holds them to their cap: the mesh within tip_cap (geodesic).
+  double tip_persistence = 0.1;
+  double tip_cover = 0.3;
+  double tip_cover_cap = 0.3;
+  double tip_cap = 0.03;
+  // ...and that branch then has at least this many joints between its top and its leaf,
+  // spread along the surface path from the tip to the top, each at its cross-section's middle.
+  int tip_chain_joints = 2;
   // keep_inside_input: the depth (diagonals) joints are moved to below the input surface.
   double input_margin = 0.002;
 };

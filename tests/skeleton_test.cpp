@@ -250,8 +250,11 @@ TEST(Skeleton, JointsAndBonesLieInsideTheMesh) {
   }
 }
 
+// hand.off is a fist: its thumb leaf used to be 0.200 diagonals from the tip (the thumb
+// branch's region also holds part of the fist); FitOptions::tip_persistence pulls it to
+// the thumb's geodesic tip (0.039).
 TEST(Skeleton, LeafJointAtEveryNamedExtremity) {
-  for (const char* name : {"man.off", "homer.off", "camel.off", "elephant.off"})
+  for (const char* name : {"hand.off", "man.off", "homer.off", "camel.off", "elephant.off"})
     expect_extremities(name);
 }
 
@@ -267,11 +270,6 @@ TEST(Skeleton, EveryBoneHasLength) {
       EXPECT_GE((s.joints[j].position - s.joints[s.joints[j].parent].position).norm(), 0.001 * diag)
           << s.joints[j].name;
   }
-}
-
-// DISABLED: measured failure: hand (a fist: 4 joints, 2 leaves) thumb tip 0.445 diagonals.
-TEST(Skeleton, DISABLED_LeafJointAtEveryNamedExtremityStillFailing) {
-  expect_extremities("hand.off");
 }
 
 // DISABLED: measured failure on homer: 5 leaves instead of 6 after one Loop subdivision

@@ -1,0 +1,31 @@
+// Geodesic tips: the ends of a mesh's protrusions, as the maxima of the average geodesic
+// distance (AGD, Zhang et al. 2005) that persist (0-dimensional persistence of its
+// superlevel sets: a maximum's persistence is how far AGD falls from it before its
+// region meets the region of a higher maximum; the highest maximum's is infinite).
+#pragma once
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace meshrig {
+
+struct GeodesicTipsOptions {
+  int sources = 16;            // AGD is averaged over this many farthest-point sources
+  double min_persistence = 0.1;  // in the units of V (the pipeline's: bounding-box diagonals)
+};
+
+struct GeodesicTip {
+  int vertex;
+  double persistence;  // infinity for the highest maximum
+};
+
+// Over the edge graph of (V, F); the tips in order of decreasing persistence (then vertex).
+std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                       const GeodesicTipsOptions& options = {});
+
+// Geodesic distance along edges from `source` to every vertex (Dijkstra); with `previous`,
+// each vertex's predecessor on its shortest path (-1 for the source and unreached ones).
+std::vector<double> edge_geodesic(const std::vector<std::vector<std::pair<int, double>>>& graph,
+                                  int source, std::vector<int>* previous = nullptr);
+
+}  // namespace meshrig

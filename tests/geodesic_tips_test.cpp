@@ -1,0 +1,86 @@
+// Geodesic tips (core/geodesic_tips): the persistent maxima of the average geodesic
+// distance are the ends of a shape's protrusions, the longest first.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/geodesic_tips.h"
+#include "core/subdivide.h"
+#include "tests/mesh_util.h"
+
+using namespace meshrig;
+
+namespace {
+
+// A unit sphere (octahedron, 4 Loop subdivisions, projected) with three bumps of heights
+// 0.9, 0.5 and 0.25 towards +x, +y and +z.
+void bumpy_sphere(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const Eigen::Matrix3d& dirs,
+                  const Eigen::Vector3d& heights) {
+  Eigen::MatrixXd V0;
+  Eigen::MatrixXi F0;
+  test::octahedron(V0, F0);
+  loop_subdivide(V0, F0, SubdivideOptions{4}, V, F);
+  for (int v = 0; v < V.rows(); ++v) {
+    Eigen::Vector3d p = V.row(v).transpose().normalized();
+    double r = 1;
+    for (int b = 0; b < 3; ++b) {
+      const double a = std::acos(std::clamp(p.dot(dirs.col(b)), -1.0, 1.0));
+      r += heights[b] * std::exp(-(a * a) / (0.25 * 0.25));
+    }
+    V.row(v) = (r * p).transpose();
+  }
+}
+
+}  // namespace
+
+TEST(GeodesicTips, BumpsOfASphereInOrderOfHeight) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  const Eigen::Matrix3d dirs = Eigen::Matrix3d::Identity();
+  bumpy_sphere(V, F, dirs, Eigen::Vector3d(0.9, 0.6, 0.4));
+  GeodesicTipsOptions o;
+  o.min_persistence = 0.1;  // the spheres' own maxima stay below 0.06
+  const std::vector<GeodesicTip> tips = geodesic_tips(V, F, o);
+  ASSERT_EQ(tips.size(), 3u);
+  EXPECT_EQ(tips[0].persistence, std::numeric_limits<double>::infinity());
+  for (int b = 0; b < 3; ++b) {
+    SCOPED_TRACE(b);
+    EXPECT_GT(V.row(tips[b].vertex).normalized().dot(dirs.col(b).transpose()), 0.99);
+  }
+  // The persistence of a bump is about how far its top stands out (AGD rises along it).
+  EXPECT_GT(tips[1].persistence, tips[2].persistence);
+  EXPECT_GT(tips[2].persistence, 0.1);
+  // A higher threshold keeps the higher bumps only; a plain sphere has one tip.
+  o.min_persistence = tips[2].persistence * 1.01;
+  EXPECT_EQ(geodesic_tips(V, F, o).size(), 2u);
+  bumpy_sphere(V, F, dirs, Eigen::Vector3d::Zero());
+  o.min_persistence = 0.1;
+  EXPECT_EQ(geodesic_tips(V, F, o).size(), 1u);
+}
+
+TEST(GeodesicTips, EdgeGeodesicAndPredecessors) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  test::octahedron(V, F);
+  std::vector<std::vector<std::pair<int, double>>> graph(V.rows());
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      if (a < b) {
+        const double l = (V.row(a) - V.row(b)).norm();
+        graph[a].push_back({b, l});
+        graph[b].push_back({a, l});
+      }
+    }
+  std::vector<int> prev;
+  const std::vector<double> d = edge_geodesic(graph, 0, &prev);
+  EXPECT_EQ(d[0], 0.0);
+  EXPECT_EQ(prev[0], -1);
+  int opposite = 0;
+  for (int v = 1; v < V.rows(); ++v)
+    if ((V.row(v) + V.row(0)).norm() < 1e-9) opposite = v;
+  EXPECT_NEAR(d[opposite], 2 * std::sqrt(2.0), 1e-12);  // two edges of length sqrt(2)
+  EXPECT_GE(prev[opposite], 0);
+  EXPECT_EQ(prev[prev[opposite]], 0);
+}
