@@ -10,7 +10,7 @@
 namespace meshrig {
 
 struct GeodesicTipsOptions {
-  int sources = 16;            // AGD is averaged over this many farthest-point sources
+  int sources = 16;              // AGD is averaged over this many farthest-point sources
   double min_persistence = 0.1;  // in the units of V (the pipeline's: bounding-box diagonals)
 };
 
