@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/edge_graph.h"
 #include "core/geodesic_tips.h"
 #include "core/point_grid.h"
 #include "core/winding_number.h"
@@ -240,9 +241,7 @@ void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const WindingNum
     if (k.parent[j] >= 0) only[k.parent[j]] = j;
   GeodesicTipsOptions gopt;
   gopt.min_persistence = opt.tip_persistence * S.diag;
-  std::vector<std::vector<std::pair<int, double>>> graph(S.V.rows());
-  for (int v = 0; v < S.V.rows(); ++v)
-    for (int u : S.nb[v]) graph[v].push_back({u, (S.V.row(v) - S.V.row(u)).norm()});
+  const EdgeGraph graph = edge_graph(S.V, F);
   for (const GeodesicTip& tip : geodesic_tips(S.V, F, gopt)) {
     const Eigen::Vector3d p = S.V.row(tip.vertex).transpose();
     const double reach = opt.tip_cover * std::min(tip.persistence, opt.tip_cover_cap * S.diag);
@@ -256,7 +255,7 @@ void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const WindingNum
     while (nchild[j] == 1) j = only[j];
     if (nchild[j] != 0) continue;
     std::vector<int> prev;
-    const std::vector<double> d = edge_geodesic(graph, tip.vertex, &prev);
+    const std::vector<double> d = shortest_paths(graph, tip.vertex, &prev);
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     double ca = 0;
     for (int v = 0; v < S.V.rows(); ++v)

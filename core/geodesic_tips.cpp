@@ -2,52 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numeric>
-#include <queue>
 
+#include "core/edge_graph.h"
 #include "core/union_find.h"
 
 namespace meshrig {
-
-std::vector<double> edge_geodesic(const std::vector<std::vector<std::pair<int, double>>>& graph,
-                                  int source, std::vector<int>* previous) {
-  std::vector<double> d(graph.size(), std::numeric_limits<double>::infinity());
-  if (previous) previous->assign(graph.size(), -1);
-  using Q = std::pair<double, int>;
-  std::priority_queue<Q, std::vector<Q>, std::greater<Q>> q;
-  d[source] = 0;
-  q.push({0.0, source});
-  while (!q.empty()) {
-    auto [du, u] = q.top();
-    q.pop();
-    if (du > d[u]) continue;
-    for (auto [v, l] : graph[u])
-      if (du + l < d[v]) {
-        d[v] = du + l;
-        if (previous) (*previous)[v] = u;
-        q.push({d[v], v});
-      }
-  }
-  return d;
-}
 
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                        const GeodesicTipsOptions& opt) {
   const int n = int(V.rows());
   std::vector<GeodesicTip> tips;
   if (n == 0) return tips;
-  std::vector<std::vector<std::pair<int, double>>> graph(n);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      if (a < b) {
-        const double l = (V.row(a) - V.row(b)).norm();
-        graph[a].push_back({b, l});
-        graph[b].push_back({a, l});
-      }
-    }
+  const EdgeGraph graph = edge_graph(V, F);
   // AGD over farthest-point sources, starting from the vertex farthest from the centroid.
   const Eigen::RowVector3d centroid = V.colwise().mean();
   int src = 0;
@@ -56,7 +24,7 @@ std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::Ma
   const int k = std::max(opt.sources, 1);
   std::vector<double> agd(n, 0.0), nearest(n, std::numeric_limits<double>::infinity());
   for (int s = 0; s < k; ++s) {
-    const std::vector<double> d = edge_geodesic(graph, src);
+    const std::vector<double> d = shortest_paths(graph, src);
     for (int v = 0; v < n; ++v) {
       if (std::isfinite(d[v])) agd[v] += d[v] / k;
       nearest[v] = std::min(nearest[v], d[v]);

@@ -23,9 +23,4 @@ struct GeodesicTip {
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                        const GeodesicTipsOptions& options = {});
 
-// Geodesic distance along edges from `source` to every vertex (Dijkstra); with `previous`,
-// each vertex's predecessor on its shortest path (-1 for the source and unreached ones).
-std::vector<double> edge_geodesic(const std::vector<std::vector<std::pair<int, double>>>& graph,
-                                  int source, std::vector<int>* previous = nullptr);
-
 }  // namespace meshrig

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/edge_graph.h"
 #include "core/error.h"
 #include "core/winding_number.h"
 
@@ -237,7 +238,7 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
                           const JointTreeOptions& opt, Eigen::VectorXi* node_joint) {
   const int n = int(s.nodes.rows());
   if (n == 0) throw Error(ErrorCode::internal, "joint tree: empty curve skeleton");
-  std::vector<std::vector<std::pair<int, double>>> adj(n);
+  EdgeGraph adj(n);
   for (auto [a, b] : s.edges) {
     double l = (s.nodes.row(a) - s.nodes.row(b)).norm();
     adj[a].push_back({b, l});
@@ -264,23 +265,8 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
   }
   t.root = root;
   {
-    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-    using QE = std::pair<double, int>;
-    std::priority_queue<QE, std::vector<QE>, std::greater<QE>> q;
-    dist[root] = 0;
-    q.push({0, root});
-    while (!q.empty()) {
-      auto [d, u] = q.top();
-      q.pop();
-      if (d > dist[u] || t.alive[u]) continue;
-      t.alive[u] = 1;
-      for (auto [v, l] : adj[u])
-        if (!t.alive[v] && d + l < dist[v]) {
-          dist[v] = d + l;
-          t.parent[v] = u;
-          q.push({dist[v], v});
-        }
-    }
+    const std::vector<double> dist = shortest_paths(adj, root, &t.parent);
+    for (int i = 0; i < n; ++i) t.alive[i] = std::isfinite(dist[i]);
     for (int i = 0; i < n; ++i) {
       if (!t.alive[i]) t.owner[i] = root;  // unreachable (should not happen on one component)
       if (t.alive[i] && t.parent[i] >= 0) t.children[t.parent[i]].push_back(i);

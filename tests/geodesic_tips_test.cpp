@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/edge_graph.h"
 #include "core/geodesic_tips.h"
 #include "core/subdivide.h"
 #include "tests/mesh_util.h"
@@ -59,22 +60,12 @@ TEST(GeodesicTips, BumpsOfASphereInOrderOfHeight) {
   EXPECT_EQ(geodesic_tips(V, F, o).size(), 1u);
 }
 
-TEST(GeodesicTips, EdgeGeodesicAndPredecessors) {
+TEST(EdgeGraph, ShortestPathsAndPredecessors) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   test::octahedron(V, F);
-  std::vector<std::vector<std::pair<int, double>>> graph(V.rows());
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      if (a < b) {
-        const double l = (V.row(a) - V.row(b)).norm();
-        graph[a].push_back({b, l});
-        graph[b].push_back({a, l});
-      }
-    }
   std::vector<int> prev;
-  const std::vector<double> d = edge_geodesic(graph, 0, &prev);
+  const std::vector<double> d = shortest_paths(edge_graph(V, F), 0, &prev);
   EXPECT_EQ(d[0], 0.0);
   EXPECT_EQ(prev[0], -1);
   int opposite = 0;
