@@ -1,5 +1,5 @@
 // stability_bench [MESH ...] [--proxy N] [--remesh] [--laplacian
-// cotangent|fixed|intrinsic-delaunay] How far the skeleton moves when the input barely changes. For
+// cotangent|fixed|intrinsic-delaunay] [--chain-spacing X] [--extraction default|stable] How far the skeleton moves when the input barely changes. For
 // each mesh (default: the five characters of shared/meshes) it rigs the mesh as read, then (a) the
 // mesh with every coordinate moved by a deterministic pseudo-random offset in [-A/2, A/2]
 // diagonals, for A = 1e-6 .. 1e-3, and (b) the mesh after one Loop subdivision (issue 3's bound:
@@ -57,10 +57,15 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--laplacian: cotangent, fixed or intrinsic-delaunay\n");
         return 2;
       }
+    } else if (a == "--chain-spacing" && i + 1 < argc) {
+      opt.chain_spacing = std::atof(argv[++i]);
+    } else if (a == "--extraction" && i + 1 < argc) {
+      set_extraction(opt, argv[++i]);
     } else if (a.rfind("--", 0) == 0) {
       std::fprintf(stderr,
                    "usage: stability_bench [MESH ...] [--proxy N] [--remesh] [--laplacian "
-                   "cotangent|fixed|intrinsic-delaunay]\n");
+                   "cotangent|fixed|intrinsic-delaunay] [--chain-spacing X] [--extraction "
+                   "default|stable]\n");
       return 2;
     } else
       paths.push_back(a);

@@ -122,6 +122,7 @@ double inside_stretch(const Surface& S, const WindingNumber& w, const Eigen::Vec
 struct Work {
   std::vector<Eigen::Vector3d> pos;
   std::vector<int> parent;
+  std::vector<char> gone;  // per joint (when set): replaced; merged into its parent at the end
 };
 
 std::vector<int> child_counts(const Work& k) {
@@ -228,12 +229,28 @@ void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::Vector
   k.pos = moved;
 }
 
+// The centroid of the band of the surface at geodesic distance t (within h) from the
+// source of d, grown from vertex `start` (the band's piece there, not its other parts).
+Eigen::Vector3d band_centroid(const Surface& S, const std::vector<double>& d, int start, double t,
+                              double h, std::vector<char>& seen) {
+  std::vector<int> band = {start};
+  seen[start] = 1;
+  for (size_t q = 0; q < band.size(); ++q)
+    for (int u : S.nb[band[q]])
+      if (!seen[u] && std::abs(d[u] - t) <= h) seen[u] = 1, band.push_back(u);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double a = 0;
+  for (int v : band) c += S.va[v] * S.V.row(v).transpose(), a += S.va[v], seen[v] = 0;
+  return a > 0 ? Eigen::Vector3d(c / a) : Eigen::Vector3d(S.V.row(start).transpose());
+}
+
 // A persistent geodesic tip with no leaf near it, inside the region of an end branch,
 // pulls that branch's leaf to the tip's cap: the branch's region may also hold part of
 // the body it hangs from (a thumb beside a fist), which the cap band of extend_leaves
 // then averages in.
-void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const WindingNumber& w,
-                    const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
+void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const EdgeGraph& graph,
+                    const WindingNumber& w, const Eigen::VectorXi& vertex_joint, Work& k,
+                    const FitOptions& opt) {
   if (!(opt.tip_persistence > 0)) return;
   const int nj = int(k.pos.size());  // tips are matched against the leaves found before
   std::vector<int> nchild = child_counts(k), only(nj, -1);
@@ -241,7 +258,6 @@ void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const WindingNum
     if (k.parent[j] >= 0) only[k.parent[j]] = j;
   GeodesicTipsOptions gopt;
   gopt.min_persistence = opt.tip_persistence * S.diag;
-  const EdgeGraph graph = edge_graph(S.V, F);
   for (const GeodesicTip& tip : geodesic_tips(S.V, F, gopt)) {
     const Eigen::Vector3d p = S.V.row(tip.vertex).transpose();
     const double reach = opt.tip_cover * std::min(tip.persistence, opt.tip_cover_cap * S.diag);
@@ -291,21 +307,58 @@ void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const WindingNum
     const int m = int(chain.size());
     std::vector<char> seen(S.V.rows(), 0);
     for (int i = 0; i < m; ++i) {
-      const double t = D * (i + 1) / (m + 1), h = 0.5 * D / (m + 1);
+      const double t = D * (i + 1) / (m + 1);
       int start = path.front();
       for (int v : path)
         if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
-      std::vector<int> band = {start};
-      seen[start] = 1;
-      for (size_t q = 0; q < band.size(); ++q)
-        for (int u : S.nb[band[q]])
-          if (!seen[u] && std::abs(d[u] - t) <= h) seen[u] = 1, band.push_back(u);
-      Eigen::Vector3d mid = Eigen::Vector3d::Zero();
-      double ma = 0;
-      for (int v : band) mid += S.va[v] * S.V.row(v).transpose(), ma += S.va[v], seen[v] = 0;
+      const Eigen::Vector3d mid = band_centroid(S, d, start, t, 0.5 * D / (m + 1), seen);
       const Eigen::Vector3d straight = k.pos[top] + (k.pos[j] - k.pos[top]) * (double(m - i) / (m + 1));
-      k.pos[chain[i]] = ma > 0 && deep_inside(w, mid / ma, S.margin()) ? Eigen::Vector3d(mid / ma) : straight;
+      k.pos[chain[i]] = deep_inside(w, mid, S.margin()) ? mid : straight;
     }
+  }
+}
+
+// chain_spacing: each end branch's interior joints are replaced by joints at the band
+// centroids of the geodesic distance from the leaf's nearest surface vertex, one per
+// chain_spacing of the distance to the branch top's nearest vertex (intrinsic, so the same
+// for any sampling of the same surface).
+void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& w, Work& k,
+                 const FitOptions& opt) {
+  if (!(opt.chain_spacing > 0)) return;
+  const int n = int(k.pos.size());
+  k.gone.resize(n, 0);
+  const std::vector<int> nchild = child_counts(k);
+  std::vector<char> seen(S.V.rows(), 0);
+  for (int leaf = 1; leaf < n; ++leaf) {
+    if (nchild[leaf] != 0 || k.parent[leaf] < 0) continue;
+    std::vector<int> old;
+    int top = k.parent[leaf];
+    while (top > 0 && nchild[top] == 1) old.push_back(top), top = k.parent[top];
+    std::vector<int> prev;
+    const std::vector<double> d = shortest_paths(graph, S.nearest(k.pos[leaf]), &prev);
+    std::vector<int> path = {S.nearest(k.pos[top])};  // top side ... leaf side
+    while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
+    const double D = d[path.front()];
+    if (!std::isfinite(D)) continue;
+    int m = int(std::floor(D / (opt.chain_spacing * S.diag)));
+    if (opt.max_joints > 0)  // the replaced joints make room
+      m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
+    for (int o : old) k.gone[o] = 1;
+    int parent = top;
+    for (int i = m - 1; i >= 0; --i) {  // from the top down
+      const double t = D * (i + 1) / (m + 1);
+      int start = path.front();
+      for (int v : path)
+        if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
+      Eigen::Vector3d x = band_centroid(S, d, start, t, 0.5 * D / (m + 1), seen);
+      if (!deep_inside(w, x, S.margin()))  // on the straight line: split_bone then checks it
+        x = k.pos[top] + (k.pos[leaf] - k.pos[top]) * (double(m - i) / (m + 1));
+      k.pos.push_back(x);
+      k.parent.push_back(parent);
+      k.gone.push_back(0);
+      parent = int(k.pos.size()) - 1;
+    }
+    k.parent[leaf] = parent;
   }
 }
 
@@ -405,20 +458,24 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
     k.parent.push_back(j.parent);
   }
   extend_leaves(S, inside, vertex_joint, k, opt);
-  leaves_to_tips(S, F, inside, vertex_joint, k, opt);
+  const EdgeGraph graph = edge_graph(V, F);
+  leaves_to_tips(S, F, graph, inside, vertex_joint, k, opt);
+  band_chains(S, graph, inside, k, opt);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;
     if (!deep_inside(inside, k.pos[j], S.margin()) && S.medial(inside, k.pos[j], m)) k.pos[j] = m;
   }
   const int before = int(k.pos.size());
   for (int j = 0; j < before; ++j)
-    if (k.parent[j] >= 0) split_bone(S, inside, k, j, opt.max_split_depth, opt);
+    if (k.parent[j] >= 0 && !(j < int(k.gone.size()) && k.gone[j]))
+      split_bone(S, inside, k, j, opt.max_split_depth, opt);
   // Joints on (or next to) their parent merge into it: their children and mesh regions
   // go to the nearest kept ancestor.
   const int n = int(k.pos.size());
   std::vector<char> merged(n, 0);
   for (int j = 0; j < n; ++j)
-    merged[j] = k.parent[j] >= 0 && (k.pos[j] - k.pos[k.parent[j]]).norm() < opt.min_bone * S.diag;
+    merged[j] = k.parent[j] >= 0 && ((j < int(k.gone.size()) && k.gone[j]) ||
+                                     (k.pos[j] - k.pos[k.parent[j]]).norm() < opt.min_bone * S.diag);
   auto kept = [&](int j) {
     while (merged[j]) j = k.parent[j];
     return j;

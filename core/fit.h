@@ -45,6 +45,10 @@ struct FitOptions {
   // ...and that branch then has at least this many joints between its top and its leaf,
   // spread along the surface path from the tip to the top, each at its cross-section's middle.
   int tip_chain_joints = 2;
+  // 0: off. Else each end branch's interior joints are replaced by joints at the centroids
+  // of the surface bands of the geodesic distance from its leaf, one per chain_spacing
+  // diagonals of that distance (intrinsic, so alike for any sampling of the surface).
+  double chain_spacing = 0.0;
   // keep_inside_input: the depth (diagonals) joints are moved to below the input surface.
   double input_margin = 0.002;
 };

@@ -26,15 +26,19 @@ void validate(const RigOptions& o) {
   if (o.max_influences < 1 || o.max_influences > 8) bad("max_influences must be in 1..8");
   if (o.proxy_vertices < 500 || o.proxy_vertices > 50000)
     bad("proxy_vertices must be in 500..50000");
+  if (!(o.chain_spacing == 0 || (o.chain_spacing >= 0.01 && o.chain_spacing <= 1)))
+    bad("chain_spacing must be 0 (off) or in 0.01..1");
 }
 
 void set_extraction(RigOptions& o, const std::string& mode) {
   if (mode == "default") {
     o.remesh_proxy = false;
     o.contraction_laplacian = ContractionLaplacian::cotangent;
+    o.chain_spacing = 0.0;
   } else if (mode == "stable") {
     o.remesh_proxy = true;
     o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
+    o.chain_spacing = 0.06;
   } else {
     throw Error(ErrorCode::invalid_options,
                 "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
@@ -126,6 +130,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   for (Eigen::Index v = 0; v < PV.rows(); ++v) proxy_joint[v] = node_joint[curve.vertex_node[v]];
   FitOptions fopt;
   fopt.max_joints = options.max_joints;
+  fopt.chain_spacing = options.chain_spacing;
   fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt);
   if (PV.rows() < V.rows())
     keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);

@@ -26,6 +26,7 @@ struct RigOptions {
   // ContractionOptions::laplacian.
   bool remesh_proxy = false;
   ContractionLaplacian contraction_laplacian = ContractionLaplacian::cotangent;
+  double chain_spacing = 0.0;  // FitOptions::chain_spacing (diagonals; 0: off)
 };
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):

@@ -97,8 +97,8 @@ int cmd_rig(int argc, char** argv) {
                     {"detail", "X", "0..1: fewer (0) to more (1) joints", "0.5"},
                     {"max-joints", "N", "at most N joints (0: no cap)", "0"},
                     {"extraction", "MODE",
-                     "default, or stable (a remeshed proxy: the same leaves under noise and "
-                     "subdivision; thin tails may be lost)",
+                     "default, or stable (a remeshed proxy: leaves and joints move little under noise "
+                     "and subdivision; thin tails may be lost)",
                      "default"},
                     {"skeleton", "FILE", "skeleton JSON to skin with: skips the extraction", ""},
                     {"outputs", "LIST", "files to write, a subset of dae,glb,json", "dae,glb,json"},

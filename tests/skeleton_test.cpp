@@ -318,10 +318,12 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
             0.03 * diagonal(m.V));
 }
 
-// The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian):
-// one tree of 8-80 joints inside the mesh, with the named extremities of man and homer, and
-// after one Loop subdivision the same number of leaves within 0.03 diagonals (measured:
-// man 0.011, homer 0.021, elephant 0.012). Elephant's tail is lost in this mode (README).
+// The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian +
+// band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man
+// and homer, and after one Loop subdivision the same number of leaves within 0.03
+// diagonals (measured: man 0.011, homer 0.021, elephant 0.012) and all joints within 0.05
+// (man 0.038, homer 0.045, elephant 0.041; issue 3's bound of 0.03 is not met yet).
+// Elephant's tail is lost in this mode (README).
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
   o.compute_weights = false;
@@ -340,8 +342,11 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
     EXPECT_EQ(la.size(), lb.size());
     EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
               0.03 * diagonal(m.V));
+    EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.05 * diagonal(m.V));
   }
   EXPECT_THROW(set_extraction(o, "fast"), Error);
+  o.chain_spacing = 0.001;
+  EXPECT_THROW(validate(o), Error);
 }
 
 TEST(Skeleton, GenusOneKnotGivesATree) {
