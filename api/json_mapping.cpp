@@ -4,7 +4,9 @@
 #include <cctype>
 #include <cmath>
 
+#include "core/error.h"
 #include "core/fill_holes.h"
+#include "core/pipeline.h"
 
 namespace meshrig::api {
 
@@ -121,8 +123,12 @@ JobOptions parse_options(const json& j, const JobOptions& base) {
       o.up_axis = a;
     } else if (k == "extraction") {
       const std::string m = v.is_string() ? v.get<std::string>() : "";
-      if (m != "default" && m != "stable")
+      try {
+        RigOptions probe;  // the core knows the modes
+        set_extraction(probe, m);
+      } catch (const Error&) {
         bad("options.extraction must be \"default\" or \"stable\", got " + v.dump());
+      }
       o.extraction = m;
     } else if (k == "outputs") {
       if (!v.is_array() || v.empty()) bad("options.outputs must be a non-empty array of output names");

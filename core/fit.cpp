@@ -244,13 +244,37 @@ Eigen::Vector3d band_centroid(const Surface& S, const std::vector<double>& d, in
   return a > 0 ? Eigen::Vector3d(c / a) : Eigen::Vector3d(S.V.row(start).transpose());
 }
 
+// m joints between `top` and `leaf` on the surface bands of d (geodesic distance from a
+// vertex at the leaf's end; prev: its shortest-path tree): joint i (i = 0 next to the leaf)
+// at distance (i + 1) / (m + 1) of top_vertex's (the vertex nearest the top), the band taken
+// from the shortest path there; on the straight line top-leaf where that centroid is not
+// inside.
+std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& w,
+                                         const std::vector<double>& d, const std::vector<int>& prev,
+                                         int top_vertex, const Eigen::Vector3d& top,
+                                         const Eigen::Vector3d& leaf, int m) {
+  std::vector<int> path = {top_vertex};  // top side ... leaf side
+  while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
+  const double D = d[path.front()];
+  std::vector<char> seen(S.V.rows(), 0);
+  std::vector<Eigen::Vector3d> out(m);
+  for (int i = 0; i < m; ++i) {
+    const double t = D * (i + 1) / (m + 1);
+    int start = path.front();
+    for (int v : path)
+      if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
+    const Eigen::Vector3d mid = band_centroid(S, d, start, t, 0.5 * D / (m + 1), seen);
+    out[i] = deep_inside(w, mid, S.margin()) ? mid : top + (leaf - top) * (double(m - i) / (m + 1));
+  }
+  return out;
+}
+
 // A persistent geodesic tip with no leaf near it, inside the region of an end branch,
 // pulls that branch's leaf to the tip's cap: the branch's region may also hold part of
 // the body it hangs from (a thumb beside a fist), which the cap band of extend_leaves
 // then averages in.
-void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const EdgeGraph& graph,
-                    const WindingNumber& w, const Eigen::VectorXi& vertex_joint, Work& k,
-                    const FitOptions& opt) {
+void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumber& w,
+                    const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.tip_persistence > 0)) return;
   const int nj = int(k.pos.size());  // tips are matched against the leaves found before
   std::vector<int> nchild = child_counts(k), only(nj, -1);
@@ -258,7 +282,7 @@ void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const EdgeGraph&
     if (k.parent[j] >= 0) only[k.parent[j]] = j;
   GeodesicTipsOptions gopt;
   gopt.min_persistence = opt.tip_persistence * S.diag;
-  for (const GeodesicTip& tip : geodesic_tips(S.V, F, gopt)) {
+  for (const GeodesicTip& tip : geodesic_tips(S.V, graph, gopt)) {
     const Eigen::Vector3d p = S.V.row(tip.vertex).transpose();
     const double reach = opt.tip_cover * std::min(tip.persistence, opt.tip_cover_cap * S.diag);
     bool covered = false;
@@ -298,23 +322,9 @@ void leaves_to_tips(const Surface& S, const Eigen::MatrixXi& F, const EdgeGraph&
     only.assign(k.pos.size(), -1);
     for (size_t q = 0; q < k.pos.size(); ++q)
       if (k.parent[q] >= 0) only[k.parent[q]] = int(q);
-    // Joint i (leaf side first) at geodesic distance (i + 1) / (m + 1) of the top's from
-    // the tip: the centroid of the band of the surface at about that distance, taken from
-    // the path's vertex there along the band (the cross-section, not the band's other parts).
-    std::vector<int> path = {S.nearest(k.pos[top])};
-    while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);  // top side ... tip
-    const double D = d[path.front()];
-    const int m = int(chain.size());
-    std::vector<char> seen(S.V.rows(), 0);
-    for (int i = 0; i < m; ++i) {
-      const double t = D * (i + 1) / (m + 1);
-      int start = path.front();
-      for (int v : path)
-        if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
-      const Eigen::Vector3d mid = band_centroid(S, d, start, t, 0.5 * D / (m + 1), seen);
-      const Eigen::Vector3d straight = k.pos[top] + (k.pos[j] - k.pos[top]) * (double(m - i) / (m + 1));
-      k.pos[chain[i]] = deep_inside(w, mid, S.margin()) ? mid : straight;
-    }
+    const std::vector<Eigen::Vector3d> x =
+        band_joints(S, w, d, prev, S.nearest(k.pos[top]), k.pos[top], k.pos[j], int(chain.size()));
+    for (size_t i = 0; i < chain.size(); ++i) k.pos[chain[i]] = x[i];
   }
 }
 
@@ -328,7 +338,6 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
   const int n = int(k.pos.size());
   k.gone.resize(n, 0);
   const std::vector<int> nchild = child_counts(k);
-  std::vector<char> seen(S.V.rows(), 0);
   for (int leaf = 1; leaf < n; ++leaf) {
     if (nchild[leaf] != 0 || k.parent[leaf] < 0) continue;
     std::vector<int> old;
@@ -336,24 +345,18 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
     while (top > 0 && nchild[top] == 1) old.push_back(top), top = k.parent[top];
     std::vector<int> prev;
     const std::vector<double> d = shortest_paths(graph, S.nearest(k.pos[leaf]), &prev);
-    std::vector<int> path = {S.nearest(k.pos[top])};  // top side ... leaf side
-    while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
-    const double D = d[path.front()];
+    const int top_vertex = S.nearest(k.pos[top]);
+    const double D = d[top_vertex];
     if (!std::isfinite(D)) continue;
     int m = int(std::floor(D / (opt.chain_spacing * S.diag)));
     if (opt.max_joints > 0)  // the replaced joints make room
       m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
     for (int o : old) k.gone[o] = 1;
+    const std::vector<Eigen::Vector3d> x =
+        band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], m);
     int parent = top;
     for (int i = m - 1; i >= 0; --i) {  // from the top down
-      const double t = D * (i + 1) / (m + 1);
-      int start = path.front();
-      for (int v : path)
-        if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
-      Eigen::Vector3d x = band_centroid(S, d, start, t, 0.5 * D / (m + 1), seen);
-      if (!deep_inside(w, x, S.margin()))  // on the straight line: split_bone then checks it
-        x = k.pos[top] + (k.pos[leaf] - k.pos[top]) * (double(m - i) / (m + 1));
-      k.pos.push_back(x);
+      k.pos.push_back(x[i]);
       k.parent.push_back(parent);
       k.gone.push_back(0);
       parent = int(k.pos.size()) - 1;
@@ -459,7 +462,7 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   }
   extend_leaves(S, inside, vertex_joint, k, opt);
   const EdgeGraph graph = edge_graph(V, F);
-  leaves_to_tips(S, F, graph, inside, vertex_joint, k, opt);
+  leaves_to_tips(S, graph, inside, vertex_joint, k, opt);
   band_chains(S, graph, inside, k, opt);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;

@@ -12,10 +12,14 @@ namespace meshrig {
 
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                        const GeodesicTipsOptions& opt) {
+  return geodesic_tips(V, edge_graph(V, F), opt);
+}
+
+std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph& graph,
+                                       const GeodesicTipsOptions& opt) {
   const int n = int(V.rows());
   std::vector<GeodesicTip> tips;
   if (n == 0) return tips;
-  const EdgeGraph graph = edge_graph(V, F);
   // AGD over farthest-point sources, starting from the vertex farthest from the centroid.
   const Eigen::RowVector3d centroid = V.colwise().mean();
   int src = 0;

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "core/edge_graph.h"
+
 namespace meshrig {
 
 struct GeodesicTipsOptions {
@@ -21,6 +23,9 @@ struct GeodesicTip {
 
 // Over the edge graph of (V, F); the tips in order of decreasing persistence (then vertex).
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                       const GeodesicTipsOptions& options = {});
+// The same over a caller's edge_graph(V, F).
+std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph& graph,
                                        const GeodesicTipsOptions& options = {});
 
 }  // namespace meshrig

@@ -30,8 +30,9 @@ struct RigOptions {
 };
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
-// "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy and the intrinsic
-// Delaunay Laplacian: leaves hold under jitter and subdivision, thin tails may be lost).
+// "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy, the intrinsic
+// Delaunay Laplacian and chain_spacing 0.06: leaves and joints move little under jitter and
+// subdivision, thin tails may be lost).
 // Throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);
 
