@@ -127,8 +127,8 @@ struct Work {
 
 std::vector<int> child_counts(const Work& k) {
   std::vector<int> c(k.pos.size(), 0);
-  for (int p : k.parent)
-    if (p >= 0) ++c[p];
+  for (size_t j = 0; j < k.pos.size(); ++j)
+    if (k.parent[j] >= 0 && !(j < k.gone.size() && k.gone[j])) ++c[k.parent[j]];
   return c;
 }
 
@@ -339,7 +339,7 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
   k.gone.resize(n, 0);
   const std::vector<int> nchild = child_counts(k);
   for (int leaf = 1; leaf < n; ++leaf) {
-    if (nchild[leaf] != 0 || k.parent[leaf] < 0) continue;
+    if (nchild[leaf] != 0 || k.parent[leaf] < 0 || k.gone[leaf]) continue;
     std::vector<int> old;
     int top = k.parent[leaf];
     while (top > 0 && nchild[top] == 1) old.push_back(top), top = k.parent[top];
@@ -365,6 +365,51 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
   }
 }
 
+// junction_merge_radii: a junction (a joint with two or more children) whose inner branch
+// up to the next junction is shorter than that many times the larger of the two joints'
+// region radii merges into the upper one, which moves to their mean position: one 4-way
+// joint and two 3-way joints a little apart (chosen by how surgery sampled the surface) are
+// the same junction. The merged joints are flagged gone.
+void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work& k,
+                     const FitOptions& opt) {
+  if (!(opt.junction_merge_radii > 0)) return;
+  const int n = int(k.pos.size());
+  k.gone.resize(n, 0);
+  std::vector<double> radius(n, 0.0), area(n, 0.0), weight(n, 1.0);
+  for (int v = 0; v < S.V.rows(); ++v) {
+    const int j = vertex_joint[v];
+    if (j < 0 || j >= n) continue;
+    radius[j] += S.va[v] * (S.V.row(v).transpose() - k.pos[j]).norm();
+    area[j] += S.va[v];
+  }
+  for (int j = 0; j < n; ++j) radius[j] = area[j] > 0 ? radius[j] / area[j] : 0.0;
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    const std::vector<int> nchild = child_counts(k);
+    for (int b = 1; b < n && !changed; ++b) {
+      if (k.gone[b] || k.parent[b] < 0 || nchild[b] < 2) continue;
+      std::vector<int> between;
+      int a = k.parent[b];
+      double length = (k.pos[b] - k.pos[a]).norm();
+      while (k.parent[a] >= 0 && nchild[a] == 1) {
+        between.push_back(a);
+        length += (k.pos[a] - k.pos[k.parent[a]]).norm();
+        a = k.parent[a];
+      }
+      if (nchild[a] < 2 || !(length < opt.junction_merge_radii * std::max(radius[a], radius[b])))
+        continue;
+      for (int j = 0; j < n; ++j)
+        if (k.parent[j] == b && !k.gone[j]) k.parent[j] = a;
+      k.pos[a] = (weight[a] * k.pos[a] + weight[b] * k.pos[b]) / (weight[a] + weight[b]);
+      weight[a] += weight[b];
+      k.gone[b] = 1;
+      for (int j : between) k.gone[j] = 1;
+      changed = true;
+    }
+  }
+}
+
 void split_bone(const Surface& S, const WindingNumber& w, Work& k, int child, int depth, const FitOptions& opt) {
   if (depth <= 0) return;
   if (opt.max_joints > 0 && int(k.pos.size()) >= opt.max_joints) return;
@@ -375,6 +420,8 @@ void split_bone(const Surface& S, const WindingNumber& w, Work& k, int child, in
   if (out == 0) return;
   Eigen::Vector3d m;
   if (!S.medial(w, worst, m) || !deep_inside(w, m, S.margin())) return;
+  if (opt.split_reach > 0 && (m - worst).norm() > opt.split_reach * (k.pos[child] - k.pos[par]).norm())
+    return;
   // Keep the split only if the two halves leave the mesh less (at the same sample density).
   int after = outside_samples(w, k.pos[par], m, opt.bone_samples, margin, nullptr) +
               outside_samples(w, m, k.pos[child], opt.bone_samples, margin, nullptr);
@@ -463,6 +510,7 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   extend_leaves(S, inside, vertex_joint, k, opt);
   const EdgeGraph graph = edge_graph(V, F);
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt);
+  merge_junctions(S, vertex_joint, k, opt);
   band_chains(S, graph, inside, k, opt);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;

@@ -49,6 +49,16 @@ struct FitOptions {
   // of the surface bands of the geodesic distance from its leaf, one per chain_spacing
   // diagonals of that distance (intrinsic, so alike for any sampling of the surface).
   double chain_spacing = 0.0;
+  // 0: off. Else two junctions (joints with two or more children) joined by an inner branch
+  // shorter than this many times the larger of their region radii (the area-weighted mean
+  // distance of a joint's mesh region to it) become one joint at their mean position.
+  // Measured (length / radius): man's shoulder junctions 0.87, homer's 0.70, elephant's head
+  // junctions 1.01-1.14, camel's 1.16 and more.
+  double junction_merge_radii = 0.0;
+  // 0: off. Else a joint added where a bone leaves the mesh must lie within this many bone
+  // lengths of the bone's point farthest out (the cross-section middle found from the
+  // surface can be far off the bone: from a crotch it is up in the pelvis).
+  double split_reach = 0.0;
   // keep_inside_input: the depth (diagonals) joints are moved to below the input surface.
   double input_margin = 0.002;
 };

@@ -28,6 +28,10 @@ void validate(const RigOptions& o) {
     bad("proxy_vertices must be in 500..50000");
   if (!(o.chain_spacing == 0 || (o.chain_spacing >= 0.01 && o.chain_spacing <= 1)))
     bad("chain_spacing must be 0 (off) or in 0.01..1");
+  if (!(o.junction_merge_radii == 0 || (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
+    bad("junction_merge_radii must be 0 (off) or in 0.1..5");
+  if (!(o.split_reach == 0 || (o.split_reach >= 0.1 && o.split_reach <= 10)))
+    bad("split_reach must be 0 (off) or in 0.1..10");
 }
 
 void set_extraction(RigOptions& o, const std::string& mode) {
@@ -35,10 +39,14 @@ void set_extraction(RigOptions& o, const std::string& mode) {
     o.remesh_proxy = false;
     o.contraction_laplacian = ContractionLaplacian::cotangent;
     o.chain_spacing = 0.0;
+    o.junction_merge_radii = 0.0;
+    o.split_reach = 0.0;
   } else if (mode == "stable") {
     o.remesh_proxy = true;
     o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
     o.chain_spacing = 0.06;
+    o.junction_merge_radii = 0.95;
+    o.split_reach = 0.5;
   } else {
     throw Error(ErrorCode::invalid_options,
                 "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
@@ -131,6 +139,8 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   FitOptions fopt;
   fopt.max_joints = options.max_joints;
   fopt.chain_spacing = options.chain_spacing;
+  fopt.junction_merge_radii = options.junction_merge_radii;
+  fopt.split_reach = options.split_reach;
   fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt);
   if (PV.rows() < V.rows())
     keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);

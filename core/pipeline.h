@@ -26,13 +26,15 @@ struct RigOptions {
   // ContractionOptions::laplacian.
   bool remesh_proxy = false;
   ContractionLaplacian contraction_laplacian = ContractionLaplacian::cotangent;
-  double chain_spacing = 0.0;  // FitOptions::chain_spacing (diagonals; 0: off)
+  double chain_spacing = 0.0;         // FitOptions::chain_spacing (diagonals; 0: off)
+  double junction_merge_radii = 0.0;  // FitOptions::junction_merge_radii (0: off; else 0.1..5)
+  double split_reach = 0.0;           // FitOptions::split_reach (0: off; else 0.1..10)
 };
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
 // "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy, the intrinsic
-// Delaunay Laplacian and chain_spacing 0.06: leaves and joints move little under jitter and
-// subdivision, thin tails may be lost).
+// Delaunay Laplacian, chain_spacing 0.06, junction_merge_radii 0.95 and split_reach 0.5:
+// leaves and joints move little under jitter and subdivision, thin tails may be lost).
 // Throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);
 

@@ -250,6 +250,23 @@ TEST(Skeleton, JointsAndBonesLieInsideTheMesh) {
   }
 }
 
+// Every joint with one child lies within one bone length (parent to child) of the segment
+// from its parent to its child: a joint added where a bone leaves the mesh stays by the bone
+// (FitOptions::split_reach; from homer's crotch the cross-section middle was up in the
+// pelvis, 0.08 diagonals off a 0.045 segment).
+void expect_no_zigzag(const Skeleton& s) {
+  std::vector<int> child(s.joints.size(), -1), count(s.joints.size(), 0);
+  for (size_t j = 0; j < s.joints.size(); ++j)
+    if (s.joints[j].parent >= 0) child[s.joints[j].parent] = int(j), ++count[s.joints[j].parent];
+  for (size_t j = 0; j < s.joints.size(); ++j) {
+    if (count[j] != 1 || s.joints[j].parent < 0) continue;
+    const Eigen::Vector3d a = s.joints[s.joints[j].parent].position, b = s.joints[child[j]].position;
+    const Eigen::Vector3d p = s.joints[j].position, d = b - a;
+    const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    EXPECT_LE((p - a - t * d).norm(), d.norm()) << s.joints[j].name;
+  }
+}
+
 // hand.off is a fist: its thumb leaf used to be 0.200 diagonals from the tip (the thumb
 // branch's region also holds part of the fist); FitOptions::tip_persistence pulls it to
 // the thumb's geodesic tip (0.039).
@@ -321,8 +338,8 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
 // The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian +
 // band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man
 // and homer, and after one Loop subdivision the same number of leaves within 0.03
-// diagonals (measured: man 0.011, homer 0.021, elephant 0.012) and all joints within 0.05
-// (man 0.038, homer 0.045, elephant 0.041; issue 3's bound of 0.03 is not met yet).
+// diagonals (measured: man 0.011, homer 0.021, elephant 0.012) and all joints within 0.04
+// (man 0.036, homer 0.031, elephant 0.032; issue 3's bound of 0.03 is not met yet).
 // Elephant's tail is lost in this mode (README).
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
@@ -342,11 +359,50 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
     EXPECT_EQ(la.size(), lb.size());
     EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
               0.03 * diagonal(m.V));
-    EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.05 * diagonal(m.V));
+    EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.04 * diagonal(m.V));
+    for (const Skeleton* s : {&a, &b}) expect_no_zigzag(*s);
   }
   EXPECT_THROW(set_extraction(o, "fast"), Error);
-  o.chain_spacing = 0.001;
-  EXPECT_THROW(validate(o), Error);
+  for (auto bad : {&RigOptions::chain_spacing, &RigOptions::junction_merge_radii,
+                   &RigOptions::split_reach}) {
+    RigOptions q = o;
+    q.*bad = 0.001;
+    EXPECT_THROW(validate(q), Error);
+    q.*bad = 100;
+    EXPECT_THROW(validate(q), Error);
+  }
+}
+
+// FitOptions::junction_merge_radii (stable mode): man and homer have two junctions at either
+// resolution, the hips (3-way) and one for the neck and both arms (4-way) (surgery gives one 4-way joint
+// on one and two 3-way joints 0.08 diagonals apart on the other; they now agree within
+// 0.015). The default mode keeps its joint tree's junctions.
+TEST(Skeleton, StableExtractionHasOneShoulderJunction) {
+  RigOptions o;
+  o.compute_weights = false;
+  set_extraction(o, "stable");
+  for (const char* name : {"man.off", "homer.off"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = load(name);
+    const int up = std::string(name) == "man.off" ? 2 : 1;
+    std::vector<Eigen::Vector3d> found;
+    for (int sub = 0; sub < 2; ++sub) {
+      const Skeleton s = rig_mesh(sub ? quality::subdivided(m, 1) : m, o).skeleton;
+      std::vector<int> degree(s.joints.size(), 0);
+      for (size_t j = 0; j < s.joints.size(); ++j)
+        if (s.joints[j].parent >= 0) ++degree[j], ++degree[s.joints[j].parent];
+      std::vector<int> junctions;
+      for (size_t j = 0; j < s.joints.size(); ++j)
+        if (degree[j] >= 3) junctions.push_back(int(j));
+      ASSERT_EQ(junctions.size(), 2u) << (sub ? "Loop x1" : "as read");
+      if (s.joints[junctions[0]].position[up] > s.joints[junctions[1]].position[up])
+        std::swap(junctions[0], junctions[1]);
+      EXPECT_EQ(degree[junctions[0]], 3);
+      EXPECT_EQ(degree[junctions[1]], 4);
+      found.push_back(s.joints[junctions[1]].position);
+    }
+    EXPECT_LT((found[0] - found[1]).norm(), 0.03 * diagonal(m.V));
+  }
 }
 
 TEST(Skeleton, GenusOneKnotGivesATree) {
