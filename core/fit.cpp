@@ -420,7 +420,8 @@ void split_bone(const Surface& S, const WindingNumber& w, Work& k, int child, in
   if (out == 0) return;
   Eigen::Vector3d m;
   if (!S.medial(w, worst, m) || !deep_inside(w, m, S.margin())) return;
-  if (opt.split_reach > 0 && (m - worst).norm() > opt.split_reach * (k.pos[child] - k.pos[par]).norm())
+  if (opt.split_reach > 0 &&
+      (m - worst).norm() > opt.split_reach * (k.pos[child] - k.pos[par]).norm())
     return;
   // Keep the split only if the two halves leave the mesh less (at the same sample density).
   int after = outside_samples(w, k.pos[par], m, opt.bone_samples, margin, nullptr) +

@@ -28,7 +28,8 @@ void validate(const RigOptions& o) {
     bad("proxy_vertices must be in 500..50000");
   if (!(o.chain_spacing == 0 || (o.chain_spacing >= 0.01 && o.chain_spacing <= 1)))
     bad("chain_spacing must be 0 (off) or in 0.01..1");
-  if (!(o.junction_merge_radii == 0 || (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
+  if (!(o.junction_merge_radii == 0 ||
+        (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
     bad("junction_merge_radii must be 0 (off) or in 0.1..5");
   if (!(o.split_reach == 0 || (o.split_reach >= 0.1 && o.split_reach <= 10)))
     bad("split_reach must be 0 (off) or in 0.1..10");

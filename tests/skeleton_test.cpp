@@ -260,9 +260,11 @@ void expect_no_zigzag(const Skeleton& s) {
     if (s.joints[j].parent >= 0) child[s.joints[j].parent] = int(j), ++count[s.joints[j].parent];
   for (size_t j = 0; j < s.joints.size(); ++j) {
     if (count[j] != 1 || s.joints[j].parent < 0) continue;
-    const Eigen::Vector3d a = s.joints[s.joints[j].parent].position, b = s.joints[child[j]].position;
+    const Eigen::Vector3d a = s.joints[s.joints[j].parent].position,
+                          b = s.joints[child[j]].position;
     const Eigen::Vector3d p = s.joints[j].position, d = b - a;
-    const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    const double t =
+        d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
     EXPECT_LE((p - a - t * d).norm(), d.norm()) << s.joints[j].name;
   }
 }
@@ -359,12 +361,13 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
     EXPECT_EQ(la.size(), lb.size());
     EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
               0.03 * diagonal(m.V));
-    EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.04 * diagonal(m.V));
+    EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)),
+              0.04 * diagonal(m.V));
     for (const Skeleton* s : {&a, &b}) expect_no_zigzag(*s);
   }
   EXPECT_THROW(set_extraction(o, "fast"), Error);
-  for (auto bad : {&RigOptions::chain_spacing, &RigOptions::junction_merge_radii,
-                   &RigOptions::split_reach}) {
+  for (auto bad :
+       {&RigOptions::chain_spacing, &RigOptions::junction_merge_radii, &RigOptions::split_reach}) {
     RigOptions q = o;
     q.*bad = 0.001;
     EXPECT_THROW(validate(q), Error);
@@ -374,8 +377,8 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
 }
 
 // FitOptions::junction_merge_radii (stable mode): man and homer have two junctions at either
-// resolution, the hips (3-way) and one for the neck and both arms (4-way) (surgery gives one 4-way joint
-// on one and two 3-way joints 0.08 diagonals apart on the other; they now agree within
+// resolution, the hips (3-way) and one for the neck and both arms (4-way) (surgery gives one 4-way
+// joint on one and two 3-way joints 0.08 diagonals apart on the other; they now agree within
 // 0.015). The default mode keeps its joint tree's junctions.
 TEST(Skeleton, StableExtractionHasOneShoulderJunction) {
   RigOptions o;
