@@ -328,6 +328,27 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   }
 }
 
+// Where an end branch's band chain ends: the surface vertex nearest the branch's top, or
+// (radii > 0) among the vertices within `radii` times that distance of the top, the one
+// whose geodesic distance d is nearest the area-weighted mean of theirs.
+int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen::Vector3d& top,
+                     double radii) {
+  const int nearest = S.nearest(top);
+  if (!(radii > 0) || !std::isfinite(d[nearest])) return nearest;
+  const double r = radii * (S.V.row(nearest).transpose() - top).norm();
+  std::vector<int> near;
+  double sum = 0, area = 0;
+  for (int v = 0; v < S.V.rows(); ++v)
+    if ((S.V.row(v).transpose() - top).norm() <= r && std::isfinite(d[v]))
+      near.push_back(v), sum += S.va[v] * d[v], area += S.va[v];
+  if (!(area > 0)) return nearest;
+  const double mean = sum / area;
+  int best = nearest;
+  for (int v : near)
+    if (std::abs(d[v] - mean) < std::abs(d[best] - mean)) best = v;
+  return best;
+}
+
 // chain_spacing: each end branch's interior joints are replaced by joints at the band
 // centroids of the geodesic distance from the leaf's nearest surface vertex, one per
 // chain_spacing of the distance to the branch top's nearest vertex (intrinsic, so the same
@@ -345,7 +366,7 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
     while (top > 0 && nchild[top] == 1) old.push_back(top), top = k.parent[top];
     std::vector<int> prev;
     const std::vector<double> d = shortest_paths(graph, S.nearest(k.pos[leaf]), &prev);
-    const int top_vertex = S.nearest(k.pos[top]);
+    const int top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
     const double D = d[top_vertex];
     if (!std::isfinite(D)) continue;
     int m = int(std::floor(D / (opt.chain_spacing * S.diag)));

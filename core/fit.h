@@ -49,6 +49,11 @@ struct FitOptions {
   // of the surface bands of the geodesic distance from its leaf, one per chain_spacing
   // diagonals of that distance (intrinsic, so alike for any sampling of the surface).
   double chain_spacing = 0.0;
+  // A band chain ends at the surface vertex nearest the branch's top, or (when > 0) among the
+  // vertices within chain_top_radii times that distance of the top, at the one whose
+  // geodesic distance from the leaf is nearest the area-weighted mean of theirs: the nearest
+  // vertex of a junction inside a thick torso flips between its front and back.
+  double chain_top_radii = 1.75;
   // 0: off. Else two junctions (joints with two or more children) joined by an inner branch
   // shorter than this many times the larger of their region radii (the area-weighted mean
   // distance of a joint's mesh region to it) become one joint at their mean position.

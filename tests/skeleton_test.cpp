@@ -340,8 +340,8 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
 // The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian +
 // band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man
 // and homer, and after one Loop subdivision the same number of leaves within 0.03
-// diagonals (measured: man 0.011, homer 0.021, elephant 0.012) and all joints within 0.04
-// (man 0.036, homer 0.031, elephant 0.032; issue 3's bound of 0.03 is not met yet).
+// diagonals (measured: man 0.011, homer 0.021, elephant 0.012) and all joints within issue
+// 3's 0.03 (man 0.022, homer 0.027, elephant 0.020).
 // Elephant's tail is lost in this mode (README).
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
@@ -362,7 +362,7 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
     EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
               0.03 * diagonal(m.V));
     EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)),
-              0.04 * diagonal(m.V));
+              0.03 * diagonal(m.V));
     for (const Skeleton* s : {&a, &b}) expect_no_zigzag(*s);
   }
   EXPECT_THROW(set_extraction(o, "fast"), Error);
