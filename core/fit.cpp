@@ -302,7 +302,10 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
       if (d[v] <= opt.tip_cap * S.diag) c += S.va[v] * S.V.row(v).transpose(), ca += S.va[v];
     if (!(ca > 0)) continue;
     c /= ca;
-    const double f = inside_stretch(S, w, k.pos[j], c);
+    // Straight out to the cap, or as far as that stays inside; where the way leaves the
+    // mesh (a leaf on a knuckle beside the thumb) the leaf jumps to a cap inside: the
+    // branch's joints below are placed anew and split_bone bends the bones.
+    const double f = deep_inside(w, c, S.margin()) ? 1.0 : inside_stretch(S, w, k.pos[j], c);
     if (!(f > 0)) continue;
     k.pos[j] = k.pos[j] + f * (c - k.pos[j]);
     // The branch's interior joints follow: spread along the surface path from the tip to

@@ -376,6 +376,22 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   }
 }
 
+// The fist in the stable mode: its thumb leaf was 0.079 diagonals from the tip, since the
+// straight way from the leaf (on a knuckle) to the thumb's cap leaves the mesh; the leaf
+// now jumps to the cap (0.031), and the skeleton stays inside.
+TEST(Skeleton, StableExtractionFindsTheThumb) {
+  RigOptions o;
+  o.compute_weights = false;
+  set_extraction(o, "stable");
+  const Mesh m = load("hand.off");
+  const Skeleton s = rig_mesh(m, o).skeleton;
+  expect_tree(s);
+  EXPECT_GE(s.joints.size(), 8u);
+  EXPECT_LE(s.joints.size(), 80u);
+  quality::expect_inside(m.V, m.F, s);
+  quality::expect_extremities("hand.off", m, s);
+}
+
 // FitOptions::junction_merge_radii (stable mode): man and homer have two junctions at either
 // resolution, the hips (3-way) and one for the neck and both arms (4-way) (surgery gives one 4-way
 // joint on one and two 3-way joints 0.08 diagonals apart on the other; they now agree within
