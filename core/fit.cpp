@@ -379,7 +379,10 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
     const std::vector<Eigen::Vector3d> x =
         band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], m);
     int parent = top;
-    for (int i = m - 1; i >= 0; --i) {  // from the top down
+    const double min_bone = opt.min_bone * S.diag;
+    for (int i = m - 1; i >= 0; --i) {  // from the top down; none by the joint above or the leaf
+      if ((x[i] - k.pos[parent]).norm() < min_bone || (x[i] - k.pos[leaf]).norm() < min_bone)
+        continue;
       k.pos.push_back(x[i]);
       k.parent.push_back(parent);
       k.gone.push_back(0);

@@ -33,7 +33,8 @@ struct FitOptions {
   // 0: no cap; else no joint is added once the skeleton has this many.
   int max_joints = 0;
   // A joint closer than this (diagonals) to its parent is merged into it (joints moved to
-  // the same cross-section middle would give zero-length bones, which rigs cannot orient).
+  // the same cross-section middle would give zero-length bones, which rigs cannot orient);
+  // no joint is added (keep_inside_input, band chains) that makes a shorter bone.
   double min_bone = 0.001;
   // Geodesic tips (core/geodesic_tips) of at least this persistence (diagonals; 0: off)
   // with no leaf within tip_cover * min(persistence, tip_cover_cap) pull the leaf of the

@@ -33,6 +33,7 @@ void validate(const RigOptions& o) {
     bad("junction_merge_radii must be 0 (off) or in 0.1..5");
   if (!(o.split_reach == 0 || (o.split_reach >= 0.1 && o.split_reach <= 10)))
     bad("split_reach must be 0 (off) or in 0.1..10");
+  if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
 }
 
 void set_extraction(RigOptions& o, const std::string& mode) {
@@ -42,12 +43,14 @@ void set_extraction(RigOptions& o, const std::string& mode) {
     o.chain_spacing = 0.0;
     o.junction_merge_radii = 0.0;
     o.split_reach = 0.0;
+    o.min_bone = 0.001;
   } else if (mode == "stable") {
     o.remesh_proxy = true;
     o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
     o.chain_spacing = 0.06;
     o.junction_merge_radii = 0.95;
     o.split_reach = 0.5;
+    o.min_bone = 0.015;
   } else {
     throw Error(ErrorCode::invalid_options,
                 "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
@@ -142,6 +145,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   fopt.chain_spacing = options.chain_spacing;
   fopt.junction_merge_radii = options.junction_merge_radii;
   fopt.split_reach = options.split_reach;
+  fopt.min_bone = options.min_bone;
   fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt);
   if (PV.rows() < V.rows())
     keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);

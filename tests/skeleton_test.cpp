@@ -269,6 +269,16 @@ void expect_no_zigzag(const Skeleton& s) {
   }
 }
 
+// The stable mode's min_bone (0.015 diagonals): band joints by the joint above or the leaf
+// are left out and no split makes a shorter bone (the fist's thumb chain had three joints
+// within 0.006 of each other, man's shoulder four within 0.015).
+void expect_bones_longer(const Skeleton& s, const Mesh& m, double diagonals) {
+  const double diag = diagonal(m.V);
+  for (const auto& J : s.joints)
+    if (J.parent >= 0)
+      EXPECT_GE((J.position - s.joints[J.parent].position).norm(), diagonals * diag) << J.name;
+}
+
 // hand.off is a fist: its thumb leaf used to be 0.200 diagonals from the tip (the thumb
 // branch's region also holds part of the fist); FitOptions::tip_persistence pulls it to
 // the thumb's geodesic tip (0.039).
@@ -363,9 +373,14 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
               0.03 * diagonal(m.V));
     EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)),
               0.03 * diagonal(m.V));
-    for (const Skeleton* s : {&a, &b}) expect_no_zigzag(*s);
+    for (const Skeleton* s : {&a, &b}) expect_no_zigzag(*s), expect_bones_longer(*s, m, 0.015);
   }
   EXPECT_THROW(set_extraction(o, "fast"), Error);
+  for (double bad : {0.0, 0.1}) {
+    RigOptions q = o;
+    q.min_bone = bad;
+    EXPECT_THROW(validate(q), Error);
+  }
   for (auto bad :
        {&RigOptions::chain_spacing, &RigOptions::junction_merge_radii, &RigOptions::split_reach}) {
     RigOptions q = o;
@@ -390,6 +405,8 @@ TEST(Skeleton, StableExtractionFindsTheThumb) {
   EXPECT_LE(s.joints.size(), 80u);
   quality::expect_inside(m.V, m.F, s);
   quality::expect_extremities("hand.off", m, s);
+  expect_bones_longer(s, m, 0.015);
+  expect_bones_longer(rig_mesh(quality::subdivided(m, 1), o).skeleton, m, 0.015);
 }
 
 // FitOptions::junction_merge_radii (stable mode): man and homer have two junctions at either
