@@ -83,6 +83,19 @@ struct Surface {
     return best;
   }
 
+  // q moved inwards along the normal of its nearest surface vertex by the least multiple of
+  // half the margin (at most 8 margins) that puts it inside by the margin. (The middle of
+  // the chord, `medial`, can be far: from a sole it is up in the leg.)
+  bool nudge_in(const WindingNumber& w, const Eigen::Vector3d& q, Eigen::Vector3d& out) const {
+    const Eigen::Vector3d d = -N.row(nearest(q)).transpose();
+    if (!(d.squaredNorm() > 0)) return false;
+    for (int i = 1; i <= 16; ++i) {
+      out = q + (0.5 * i * margin()) * d;
+      if (deep_inside(w, out, margin())) return true;
+    }
+    return false;
+  }
+
   // The middle of the chord through the mesh from the surface vertex nearest q, inwards
   // along its normal; false when no inside point is found.
   bool medial(const WindingNumber& w, const Eigen::Vector3d& q, Eigen::Vector3d& out) const {
@@ -540,9 +553,13 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt);
   merge_junctions(S, vertex_joint, k, opt);
   band_chains(S, graph, inside, k, opt);
+  const std::vector<int> nchild = child_counts(k);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;
-    if (!deep_inside(inside, k.pos[j], S.margin()) && S.medial(inside, k.pos[j], m)) k.pos[j] = m;
+    if (deep_inside(inside, k.pos[j], S.margin())) continue;
+    // A leaf only steps in: the chord's middle from an end (a sole) is up in the limb.
+    if ((nchild[j] == 0 && S.nudge_in(inside, k.pos[j], m)) || S.medial(inside, k.pos[j], m))
+      k.pos[j] = m;
   }
   const int before = int(k.pos.size());
   for (int j = 0; j < before; ++j)

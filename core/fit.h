@@ -1,8 +1,10 @@
 // Fitting the joint tree to the mesh: contraction retracts the ends of limbs and surgery
 // leaves straight bones across bends, so after the joint tree is built (1) every leaf joint
 // moves out to the cap of the mesh region its end branch represents, (2) a joint outside
-// the mesh moves to the middle of the mesh's cross-section nearest to it, and (3) a bone
-// that leaves the mesh gets a joint at the middle of the cross-section where it leaves.
+// the mesh (or within the margin of its surface) moves inwards along the nearest surface
+// normal, by at most 8 margins, else to the middle of the cross-section nearest to it, and
+// (3) a bone that leaves the mesh gets a joint at the middle of the cross-section where it
+// leaves.
 #pragma once
 #include <vector>
 

@@ -409,6 +409,28 @@ TEST(Skeleton, StableExtractionFindsTheThumb) {
   expect_bones_longer(rig_mesh(quality::subdivided(m, 1), o).skeleton, m, 0.015);
 }
 
+// Camel in the stable mode, as read and after one Loop subdivision: the four feet and the
+// head have their leaves (its tail is lost in this mode, README). The subdivided hind foot
+// leaf was 0.098 diagonals off: not inside by the margin, it moved to the middle of the
+// chord from the sole, up the leg; a leaf now steps in along the normal instead (0.008).
+// (Not asserted: 20 of its 836 bone samples as read are outside, 2.4%; the rule is 2%.)
+TEST(Skeleton, StableExtractionKeepsCamelsFeet) {
+  RigOptions o;
+  o.compute_weights = false;
+  set_extraction(o, "stable");
+  const Mesh m = load("camel.off");
+  for (int sub = 0; sub < 2; ++sub) {
+    SCOPED_TRACE(sub ? "Loop x1" : "as read");
+    const Skeleton s = rig_mesh(sub ? quality::subdivided(m, 1) : m, o).skeleton;
+    expect_tree(s);
+    const quality::ExtremityCheck c =
+        quality::check_extremities(quality::named_extremities("camel.off", m), s, diagonal(m.V));
+    for (size_t i = 0; i < c.named.size(); ++i)
+      if (c.named[i].name != "tail")
+        EXPECT_LT(c.nearest_leaf[i], 0.05 * c.diagonal) << c.named[i].name;
+  }
+}
+
 // FitOptions::junction_merge_radii (stable mode): man and homer have two junctions at either
 // resolution, the hips (3-way) and one for the neck and both arms (4-way) (surgery gives one 4-way
 // joint on one and two 3-way joints 0.08 diagonals apart on the other; they now agree within
