@@ -557,9 +557,17 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;
     if (deep_inside(inside, k.pos[j], S.margin())) continue;
-    // A leaf only steps in: the chord's middle from an end (a sole) is up in the limb.
-    if ((nchild[j] == 0 && S.nudge_in(inside, k.pos[j], m)) || S.medial(inside, k.pos[j], m))
+    // To the chord's middle when that is near (a joint's own cross-section); a leaf, or a
+    // joint whose chord runs along a limb (from a sole, a crotch), only steps in.
+    Eigen::Vector3d mid;
+    const bool has_mid = S.medial(inside, k.pos[j], mid);
+    const bool near = !(opt.medial_reach > 0) || (mid - k.pos[j]).norm() <= opt.medial_reach * S.diag;
+    if (nchild[j] != 0 && has_mid && near)
+      k.pos[j] = mid;
+    else if (S.nudge_in(inside, k.pos[j], m))
       k.pos[j] = m;
+    else if (has_mid)
+      k.pos[j] = mid;
   }
   const int before = int(k.pos.size());
   for (int j = 0; j < before; ++j)

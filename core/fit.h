@@ -1,8 +1,8 @@
 // Fitting the joint tree to the mesh: contraction retracts the ends of limbs and surgery
 // leaves straight bones across bends, so after the joint tree is built (1) every leaf joint
 // moves out to the cap of the mesh region its end branch represents, (2) a joint outside
-// the mesh (or within the margin of its surface) moves inwards along the nearest surface
-// normal, by at most 8 margins, else to the middle of the cross-section nearest to it, and
+// the mesh (or within the margin of its surface) moves to the middle of the cross-section
+// nearest to it when that is near, else a little inwards along the surface normal, and
 // (3) a bone that leaves the mesh gets a joint at the middle of the cross-section where it
 // leaves.
 #pragma once
@@ -26,6 +26,12 @@ struct FitOptions {
   // Moved and added joints keep this margin (in bounding-box diagonals) inside the mesh:
   // the checks run on the decimated proxy, the margin covers its distance to the input.
   double margin = 0.005;
+  // A joint not inside by the margin moves to the middle of the chord inwards from its
+  // nearest surface vertex; with medial_reach > 0 only when that is within medial_reach
+  // (diagonals), else it steps in along that vertex's normal (at most 8 margins), as a leaf
+  // always does. From a sole or a crotch the chord runs along the limb: in the stable mode
+  // homer's pelvis junction went 0.15 up the belly.
+  double medial_reach = 0.0;
   // Bone samples count as inside with this margin (diagonals; 0: plain winding number).
   double sample_margin = 0.0025;
   // Points checked along each bone (the bone is inside when all of them are).

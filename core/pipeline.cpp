@@ -34,6 +34,8 @@ void validate(const RigOptions& o) {
   if (!(o.split_reach == 0 || (o.split_reach >= 0.1 && o.split_reach <= 10)))
     bad("split_reach must be 0 (off) or in 0.1..10");
   if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
+  if (!(o.medial_reach == 0 || (o.medial_reach >= 0.01 && o.medial_reach <= 1)))
+    bad("medial_reach must be 0 (off) or in 0.01..1");
 }
 
 void set_extraction(RigOptions& o, const std::string& mode) {
@@ -44,6 +46,7 @@ void set_extraction(RigOptions& o, const std::string& mode) {
     o.junction_merge_radii = 0.0;
     o.split_reach = 0.0;
     o.min_bone = 0.001;
+    o.medial_reach = 0.0;
   } else if (mode == "stable") {
     o.remesh_proxy = true;
     o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
@@ -51,6 +54,7 @@ void set_extraction(RigOptions& o, const std::string& mode) {
     o.junction_merge_radii = 0.95;
     o.split_reach = 0.5;
     o.min_bone = 0.015;
+    o.medial_reach = 0.05;
   } else {
     throw Error(ErrorCode::invalid_options,
                 "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
@@ -146,6 +150,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   fopt.junction_merge_radii = options.junction_merge_radii;
   fopt.split_reach = options.split_reach;
   fopt.min_bone = options.min_bone;
+  fopt.medial_reach = options.medial_reach;
   fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt);
   if (PV.rows() < V.rows())
     keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);

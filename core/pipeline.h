@@ -30,12 +30,13 @@ struct RigOptions {
   double junction_merge_radii = 0.0;  // FitOptions::junction_merge_radii (0: off; else 0.1..5)
   double split_reach = 0.0;           // FitOptions::split_reach (0: off; else 0.1..10)
   double min_bone = 0.001;            // FitOptions::min_bone (diagonals, 0.0001..0.05)
+  double medial_reach = 0.0;          // FitOptions::medial_reach (0: off; else 0.01..1)
 };
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
 // "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy, the intrinsic
-// Delaunay Laplacian, chain_spacing 0.06, junction_merge_radii 0.95, split_reach 0.5 and
-// min_bone 0.015: leaves and joints move little under jitter and subdivision, thin tails
+// Delaunay Laplacian, chain_spacing 0.06, junction_merge_radii 0.95, split_reach 0.5,
+// min_bone 0.015 and medial_reach 0.05: leaves and joints move little under jitter and subdivision, thin tails
 // may be lost).
 // Throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);

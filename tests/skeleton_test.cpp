@@ -381,8 +381,8 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
     q.min_bone = bad;
     EXPECT_THROW(validate(q), Error);
   }
-  for (auto bad :
-       {&RigOptions::chain_spacing, &RigOptions::junction_merge_radii, &RigOptions::split_reach}) {
+  for (auto bad : {&RigOptions::chain_spacing, &RigOptions::junction_merge_radii,
+                   &RigOptions::split_reach, &RigOptions::medial_reach}) {
     RigOptions q = o;
     q.*bad = 0.001;
     EXPECT_THROW(validate(q), Error);
@@ -429,6 +429,21 @@ TEST(Skeleton, StableExtractionKeepsCamelsFeet) {
       if (c.named[i].name != "tail")
         EXPECT_LT(c.nearest_leaf[i], 0.05 * c.diagonal) << c.named[i].name;
   }
+}
+
+// FitOptions::medial_reach (stable mode): under a 1e-4 jitter homer's pelvis junction, not
+// inside by the margin, went to the middle of the chord from the crotch, 0.15 diagonals up
+// the belly (all joints 0.105 apart); it now steps in, and all joints stay within 0.04
+// (0.036).
+TEST(Skeleton, StableExtractionJunctionStaysUnderJitter) {
+  RigOptions o;
+  o.compute_weights = false;
+  set_extraction(o, "stable");
+  const Mesh m = load("homer.off");
+  Mesh j = m;
+  quality::jitter(j.V, 1e-4 * diagonal(m.V));
+  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(j, o).skeleton;
+  EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.04 * diagonal(m.V));
 }
 
 // FitOptions::junction_merge_radii (stable mode): man and homer have two junctions at either
