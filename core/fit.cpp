@@ -704,16 +704,36 @@ int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
   };
   for (int j = 0; j < nj; ++j)
     if (k.parent[j] >= 0) split(j, opt.max_split_depth);
-  if (int(k.pos.size()) == nj) {
+  // An end bone mostly outside the input (a leaf placed in a part of the proxy the input
+  // does not have, such as a flattened tail) merges into its parent.
+  const int n = int(k.pos.size());
+  std::vector<char> dropped(n, 0);
+  bool any_dropped = false;
+  const std::vector<int> nchild = child_counts(k);
+  for (int j = 0, kept = n; j < n; ++j) {
+    if (k.parent[j] < 0 || nchild[j] != 0 || kept <= 2) continue;
+    const int out = shallow_samples(S, k.pos[k.parent[j]], k.pos[j], opt.bone_samples, 0.0,
+                                    nullptr, nullptr, nullptr);
+    if (2 * out > opt.bone_samples - 1) dropped[j] = 1, any_dropped = true, --kept, ++moved;
+  }
+  if (n == nj && !any_dropped) {
     for (int j = 0; j < nj; ++j) s.joints[j].position = k.pos[j];
     return moved;
   }
+  std::vector<int> compact(n, -1);
   Skeleton grown;
-  for (size_t j = 0; j < k.pos.size(); ++j)
-    grown.joints.push_back(Joint{"", k.parent[j], k.pos[j]});
+  for (int j = 0; j < n; ++j)
+    if (!dropped[j]) compact[j] = int(grown.joints.size()), grown.joints.push_back(Joint{});
+  for (int j = 0; j < n; ++j)
+    if (!dropped[j])
+      grown.joints[compact[j]] = Joint{"", k.parent[j] < 0 ? -1 : compact[k.parent[j]], k.pos[j]};
   std::vector<int> new_index = order_and_name(grown);
-  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v)
-    if (vertex_joint[v] >= 0) vertex_joint[v] = new_index[vertex_joint[v]];
+  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v) {
+    int j = vertex_joint[v];
+    if (j < 0) continue;
+    if (dropped[j]) j = k.parent[j];
+    vertex_joint[v] = new_index[compact[j]];
+  }
   s = grown;
   return moved;
 }

@@ -94,11 +94,13 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
 // gets a joint at its shallowest sample, moved in likewise, when that reduces the samples
 // outside and leaves no bone shorter than min_bone (up to
 // max_split_depth levels, never beyond max_joints). Moves are kept only where the proxy's
-// winding number `inside` still holds the point. O(#V + #F + samples).
+// winding number `inside` still holds the point. Last, a leaf whose bone has more than half
+// its samples outside the input (placed in a part of the proxy the input lacks, such as a
+// tail the remeshing flattened) merges into its parent. O(#V + #F + samples).
 // @param[in]     V  #V by 3 input positions (the coordinates of the skeleton)
 // @param[in]     F  #F by 3 triangles, outward oriented
 // @param[in,out] vertex_joint  renumbered when joints are added
-// @return the number of joints moved or added
+// @return the number of joints moved, added or merged
 int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                       const WindingNumber& inside, Eigen::VectorXi& vertex_joint,
                       Skeleton& skeleton, const FitOptions& options = {});

@@ -413,7 +413,9 @@ TEST(Skeleton, StableExtractionFindsTheThumb) {
 // head have their leaves (its tail is lost in this mode, README). The subdivided hind foot
 // leaf was 0.098 diagonals off: not inside by the margin, it moved to the middle of the
 // chord from the sole, up the leg; a leaf now steps in along the normal instead (0.008).
-// (Not asserted: 20 of its 836 bone samples as read are outside, 2.4%; the rule is 2%.)
+// And the skeleton is inside: as read 20 of its 836 bone samples were outside (2.4%; the
+// rule is 2%), 15 of them on a leaf in the flattened tail, which keep_inside_input now
+// merges into its parent (5 of 817).
 TEST(Skeleton, StableExtractionKeepsCamelsFeet) {
   RigOptions o;
   o.compute_weights = false;
@@ -423,6 +425,7 @@ TEST(Skeleton, StableExtractionKeepsCamelsFeet) {
     SCOPED_TRACE(sub ? "Loop x1" : "as read");
     const Skeleton s = rig_mesh(sub ? quality::subdivided(m, 1) : m, o).skeleton;
     expect_tree(s);
+    quality::expect_inside(m.V, m.F, s);
     const quality::ExtremityCheck c =
         quality::check_extremities(quality::named_extremities("camel.off", m), s, diagonal(m.V));
     for (size_t i = 0; i < c.named.size(); ++i)
