@@ -561,8 +561,9 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
     // joint whose chord runs along a limb (from a sole, a crotch), only steps in.
     Eigen::Vector3d mid;
     const bool has_mid = S.medial(inside, k.pos[j], mid);
-    const bool near = !(opt.medial_reach > 0) || (mid - k.pos[j]).norm() <= opt.medial_reach * S.diag;
-    if (nchild[j] != 0 && has_mid && near)
+    const bool near = has_mid && (!(opt.medial_reach > 0) ||
+                                  (mid - k.pos[j]).norm() <= opt.medial_reach * S.diag);
+    if (nchild[j] != 0 && near)
       k.pos[j] = mid;
     else if (S.nudge_in(inside, k.pos[j], m))
       k.pos[j] = m;

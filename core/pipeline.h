@@ -36,8 +36,8 @@ struct RigOptions {
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
 // "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy, the intrinsic
 // Delaunay Laplacian, chain_spacing 0.06, junction_merge_radii 0.95, split_reach 0.5,
-// min_bone 0.015 and medial_reach 0.05: leaves and joints move little under jitter and subdivision, thin tails
-// may be lost).
+// min_bone 0.015 and medial_reach 0.05: leaves and joints move little under jitter and
+// subdivision, thin tails may be lost).
 // Throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);
 
