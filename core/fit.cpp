@@ -285,7 +285,8 @@ std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& 
 // A persistent geodesic tip with no leaf near it, inside the region of an end branch,
 // pulls that branch's leaf to the tip's cap: the branch's region may also hold part of
 // the body it hangs from (a thumb beside a fist), which the cap band of extend_leaves
-// then averages in.
+// then averages in. A tip in the region of a junction or of the root gets a new end
+// branch from that joint to its cap.
 void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumber& w,
                     const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.tip_persistence > 0)) return;
@@ -302,11 +303,13 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
     for (int j = 1; j < nj; ++j)
       if (nchild[j] == 0 && (k.pos[j] - p).norm() <= reach) covered = true;
     if (covered) continue;
-    // The leaf of the end branch whose region holds the tip.
-    int j = vertex_joint[tip.vertex];
-    if (j < 0 || j >= nj || k.parent[j] < 0) continue;
-    while (nchild[j] == 1) j = only[j];
-    if (nchild[j] != 0) continue;
+    // The leaf of the end branch whose region holds the tip, if any.
+    const int holder = vertex_joint[tip.vertex];
+    if (holder < 0 || holder >= nj) continue;
+    int j = holder;
+    if (k.parent[j] >= 0)
+      while (nchild[j] == 1) j = only[j];
+    const bool on_end_branch = k.parent[j] >= 0 && nchild[j] == 0;
     std::vector<int> prev;
     const std::vector<double> d = shortest_paths(graph, tip.vertex, &prev);
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -315,12 +318,28 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
       if (d[v] <= opt.tip_cap * S.diag) c += S.va[v] * S.V.row(v).transpose(), ca += S.va[v];
     if (!(ca > 0)) continue;
     c /= ca;
-    // Straight out to the cap, or as far as that stays inside; where the way leaves the
-    // mesh (a leaf on a knuckle beside the thumb) the leaf jumps to a cap inside: the
-    // branch's joints below are placed anew and split_bone bends the bones.
-    const double f = deep_inside(w, c, S.margin()) ? 1.0 : inside_stretch(S, w, k.pos[j], c);
-    if (!(f > 0)) continue;
-    k.pos[j] = k.pos[j] + f * (c - k.pos[j]);
+    if (!on_end_branch) {
+      // No end branch holds the tip (the crown above a bust's root, the far end of a femur
+      // rooted at one end): a new one, from the joint whose region holds it to its cap.
+      Eigen::Vector3d in = c;
+      if (!deep_inside(w, c, S.margin()) && !S.nudge_in(w, c, in)) continue;
+      if (opt.max_joints > 0 && int(k.pos.size()) >= opt.max_joints) continue;
+      c = in;
+      j = int(k.pos.size());
+      k.pos.push_back(c);
+      k.parent.push_back(holder);
+      nchild = child_counts(k);
+      only.assign(k.pos.size(), -1);
+      for (size_t q = 0; q < k.pos.size(); ++q)
+        if (k.parent[q] >= 0) only[k.parent[q]] = int(q);
+    } else {
+      // Straight out to the cap, or as far as that stays inside; where the way leaves the
+      // mesh (a leaf on a knuckle beside the thumb) the leaf jumps to a cap inside: the
+      // branch's joints below are placed anew and split_bone bends the bones.
+      const double f = deep_inside(w, c, S.margin()) ? 1.0 : inside_stretch(S, w, k.pos[j], c);
+      if (!(f > 0)) continue;
+      k.pos[j] = k.pos[j] + f * (c - k.pos[j]);
+    }
     // The branch's interior joints follow: spread along the surface path from the tip to
     // the branch's top, each at the middle of the mesh's cross-section there.
     std::vector<int> chain;  // interior joints, leaf side first

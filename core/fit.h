@@ -46,7 +46,8 @@ struct FitOptions {
   double min_bone = 0.001;
   // Geodesic tips (core/geodesic_tips) of at least this persistence (diagonals; 0: off)
   // with no leaf within tip_cover * min(persistence, tip_cover_cap) pull the leaf of the
-  // end branch whose region holds them to their cap: the mesh within tip_cap (geodesic).
+  // end branch whose region holds them to their cap: the mesh within tip_cap (geodesic);
+  // held by a junction's or the root's region, they get a new end branch to their cap.
   double tip_persistence = 0.1;
   double tip_cover = 0.3;
   double tip_cover_cap = 0.3;

@@ -449,6 +449,24 @@ TEST(Skeleton, StableExtractionJunctionStaysUnderJitter) {
   EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.04 * diagonal(m.V));
 }
 
+// femur.off is rooted at its lower end, whose geodesic tip lies in the root's region and
+// so in no end branch's: that end had no leaf (the nearest 0.889 diagonals away, the root
+// 0.083). A tip no end branch holds now gets a new end branch: the lowest and the highest
+// vertex each have a leaf within 0.07 (measured 0.067 and 0.054; the ends are broad).
+TEST(Skeleton, FemurHasALeafAtEachEnd) {
+  const Mesh m = load("femur.off");
+  const Skeleton& s = rig_of("femur.off").skeleton;
+  expect_tree(s);
+  Eigen::Index top = 0, bottom = 0;
+  m.V.col(2).maxCoeff(&top);
+  m.V.col(2).minCoeff(&bottom);
+  for (Eigen::Index v : {top, bottom}) {
+    double best = 1e300;
+    for (int l : leaves(s)) best = std::min(best, (s.joints[l].position - m.V.row(v).transpose()).norm());
+    EXPECT_LT(best, 0.07 * diagonal(m.V)) << "vertex " << v;
+  }
+}
+
 // FitOptions::junction_merge_radii (stable mode): man and homer have two junctions at either
 // resolution, the hips (3-way) and one for the neck and both arms (4-way) (surgery gives one 4-way
 // joint on one and two 3-way joints 0.08 diagonals apart on the other; they now agree within
