@@ -1,4 +1,5 @@
-// skeleton_bench MESH [--runs N] [--subdivide L] [--detail X] [--proxy N] [--json OUT]
+// skeleton_bench MESH [--runs N] [--subdivide L] [--detail X] [--proxy N]
+//                [--extraction default|stable] [--json OUT]
 // Prints the wall time of reading the mesh, of every skeleton stage and of writing the
 // skeleton JSON (best of N runs), the joint count and the peak memory (getrusage).
 #include <sys/resource.h>
@@ -22,10 +23,12 @@ using namespace meshrig;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: skeleton_bench MESH [--runs N] [--subdivide L] [--detail X] [--proxy N] [--json OUT]\n");
+    std::fprintf(stderr,
+                 "usage: skeleton_bench MESH [--runs N] [--subdivide L] [--detail X] [--proxy N] "
+                 "[--extraction default|stable] [--json OUT]\n");
     return 2;
   }
-  std::string path = argv[1], json_out;
+  std::string path = argv[1], json_out, extraction = "default";
   int runs = 3, levels = 0;
   RigOptions opt;
   opt.compute_weights = false;
@@ -36,9 +39,11 @@ int main(int argc, char** argv) {
     else if (a == "--detail") opt.detail = std::atof(argv[i + 1]);
     else if (a == "--proxy") opt.proxy_vertices = std::atoi(argv[i + 1]);
     else if (a == "--json") json_out = argv[i + 1];
+    else if (a == "--extraction") extraction = argv[i + 1];
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
   try {
+    set_extraction(opt, extraction);
     using clock = std::chrono::steady_clock;
     double best_total = 1e300, best_read = 0, best_write = 0;
     RigResult best;

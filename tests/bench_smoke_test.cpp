@@ -84,3 +84,21 @@ TEST(BenchSmoke, StabilityOnHandPrintsEveryVariant) {
   EXPECT_NE(r.out.find("| hand.off | Loop x1 |"), std::string::npos);
   EXPECT_EQ(r.out.find("nan"), std::string::npos);
 }
+
+// The skeleton benchmark in both extraction modes on the hand: every stage and the total
+// are printed; a bad mode is refused with the core's message.
+TEST(BenchSmoke, SkeletonBenchPrintsStagesInBothModes) {
+  const fs::path bin = bench_bin("skeleton_bench");
+  if (!fs::exists(bin)) GTEST_SKIP() << "skeleton_bench not built (MESHRIG_BUILD_BENCH=OFF)";
+  const std::string mesh = sh_quote(meshrig::test::mesh_path("hand.off").string());
+  for (const char* mode : {"default", "stable"}) {
+    SCOPED_TRACE(mode);
+    auto r = run(sh_quote(bin.string()) + " " + mesh + " --runs 1 --extraction " + mode);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* stage : {"decimation", "contraction", "surgery", "joint_tree", "total"})
+      EXPECT_NE(r.out.find(stage), std::string::npos) << r.out;
+  }
+  auto bad = run(sh_quote(bin.string()) + " " + mesh + " --extraction fast");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("extraction must be"), std::string::npos) << bad.err;
+}
