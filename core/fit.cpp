@@ -138,6 +138,21 @@ struct Work {
   std::vector<char> gone;  // per joint (when set): replaced; merged into its parent at the end
 };
 
+// Per joint: the area-weighted mean distance of its mesh region (vertex_joint) to it.
+std::vector<double> region_radii(const Surface& S, const Eigen::VectorXi& vertex_joint,
+                                 const std::vector<Eigen::Vector3d>& pos) {
+  const int n = int(pos.size());
+  std::vector<double> radius(n, 0.0), area(n, 0.0);
+  for (int v = 0; v < S.V.rows(); ++v) {
+    const int j = vertex_joint[v];
+    if (j < 0 || j >= n) continue;
+    area[j] += S.va[v];
+    radius[j] += S.va[v] * (S.V.row(v).transpose() - pos[j]).norm();
+  }
+  for (int j = 0; j < n; ++j) radius[j] = area[j] > 0 ? radius[j] / area[j] : 0.0;
+  return radius;
+}
+
 std::vector<int> child_counts(const Work& k) {
   std::vector<int> c(k.pos.size(), 0);
   for (size_t j = 0; j < k.pos.size(); ++j)
@@ -174,6 +189,7 @@ void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::Vector
     int j = vertex_joint[v];
     if (j >= 0 && j < nj) region[j].push_back(v);
   }
+  const std::vector<double> radii = region_radii(S, vertex_joint, k.pos);
   std::vector<Eigen::Vector3d> moved = k.pos;
   for (int leaf = 1; leaf < nj; ++leaf) {
     if (nchild[leaf] != 0 || region[leaf].empty()) continue;
@@ -185,15 +201,7 @@ void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::Vector
       top = k.parent[top];
     }
     const Eigen::Vector3d base = k.pos[top], from = k.pos[leaf];
-    auto mean_radius = [&](int j) {
-      double wsum = 0, rsum = 0;
-      for (int v : region[j]) {
-        wsum += S.va[v];
-        rsum += S.va[v] * (S.V.row(v).transpose() - k.pos[j]).norm();
-      }
-      return wsum > 0 ? rsum / wsum : 0.0;
-    };
-    const double radius = mean_radius(leaf);
+    const double radius = radii[leaf];
     if (!(radius > 0)) continue;
     std::vector<char> taken(S.V.rows(), 0);
     std::vector<int> verts;
@@ -203,7 +211,7 @@ void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::Vector
     // connected to the leaf's region: contraction may have handed a limb's far end to
     // another region.
     const Eigen::Vector3d dir = (from - k.pos[k.parent[leaf]]).normalized();
-    const double cyl = opt.beyond_radii * std::max(radius, mean_radius(k.parent[leaf]));
+    const double cyl = opt.beyond_radii * std::max(radius, radii[k.parent[leaf]]);
     auto beyond = [&](int v) {
       Eigen::Vector3d q = S.V.row(v).transpose() - from;
       double along = q.dot(dir);
@@ -291,9 +299,14 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
                     const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.tip_persistence > 0)) return;
   const int nj = int(k.pos.size());  // tips are matched against the leaves found before
-  std::vector<int> nchild = child_counts(k), only(nj, -1);
-  for (int j = 0; j < nj; ++j)
-    if (k.parent[j] >= 0) only[k.parent[j]] = j;
+  std::vector<int> nchild, only;       // per joint: its child count, its last child
+  auto recount = [&] {
+    nchild = child_counts(k);
+    only.assign(k.pos.size(), -1);
+    for (size_t q = 0; q < k.pos.size(); ++q)
+      if (k.parent[q] >= 0) only[k.parent[q]] = int(q);
+  };
+  recount();
   GeodesicTipsOptions gopt;
   gopt.min_persistence = opt.tip_persistence * S.diag;
   for (const GeodesicTip& tip : geodesic_tips(S.V, graph, gopt)) {
@@ -328,10 +341,7 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
       j = int(k.pos.size());
       k.pos.push_back(c);
       k.parent.push_back(holder);
-      nchild = child_counts(k);
-      only.assign(k.pos.size(), -1);
-      for (size_t q = 0; q < k.pos.size(); ++q)
-        if (k.parent[q] >= 0) only[k.parent[q]] = int(q);
+      recount();
     } else {
       // Straight out to the cap, or as far as that stays inside; where the way leaves the
       // mesh (a leaf on a knuckle beside the thumb) the leaf jumps to a cap inside: the
@@ -353,10 +363,7 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
       k.parent[below] = id;
       chain.push_back(id);
     }
-    nchild = child_counts(k);
-    only.assign(k.pos.size(), -1);
-    for (size_t q = 0; q < k.pos.size(); ++q)
-      if (k.parent[q] >= 0) only[k.parent[q]] = int(q);
+    recount();
     const std::vector<Eigen::Vector3d> x =
         band_joints(S, w, d, prev, S.nearest(k.pos[top]), k.pos[top], k.pos[j], int(chain.size()));
     for (size_t i = 0; i < chain.size(); ++i) k.pos[chain[i]] = x[i];
@@ -434,14 +441,8 @@ void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work
   if (!(opt.junction_merge_radii > 0)) return;
   const int n = int(k.pos.size());
   k.gone.resize(n, 0);
-  std::vector<double> radius(n, 0.0), area(n, 0.0), weight(n, 1.0);
-  for (int v = 0; v < S.V.rows(); ++v) {
-    const int j = vertex_joint[v];
-    if (j < 0 || j >= n) continue;
-    radius[j] += S.va[v] * (S.V.row(v).transpose() - k.pos[j]).norm();
-    area[j] += S.va[v];
-  }
-  for (int j = 0; j < n; ++j) radius[j] = area[j] > 0 ? radius[j] / area[j] : 0.0;
+  const std::vector<double> radius = region_radii(S, vertex_joint, k.pos);
+  std::vector<double> weight(n, 1.0);
   bool changed = true;
   while (changed) {
     changed = false;
@@ -492,6 +493,31 @@ void split_bone(const Surface& S, const WindingNumber& w, Work& k, int child, in
   k.parent[child] = id;
   split_bone(S, w, k, id, depth - 1, opt);
   split_bone(S, w, k, child, depth - 1, opt);
+}
+
+// The skeleton of k without the joints flagged in `merged`: their children and mesh regions
+// go to the nearest kept ancestor; ordered and named (order_and_name), vertex_joint renumbered.
+Skeleton collapse_merged(const Work& k, const std::vector<char>& merged,
+                         Eigen::VectorXi& vertex_joint) {
+  const int n = int(k.pos.size());
+  auto kept = [&](int j) {
+    while (merged[j]) j = k.parent[j];
+    return j;
+  };
+  std::vector<int> compact(n, -1);
+  Skeleton out;
+  for (int j = 0; j < n; ++j)
+    if (!merged[j]) compact[j] = int(out.joints.size()), out.joints.push_back(Joint{});
+  for (int j = 0; j < n; ++j) {
+    if (merged[j]) continue;
+    Joint& J = out.joints[compact[j]];
+    J.parent = k.parent[j] < 0 ? -1 : compact[kept(k.parent[j])];
+    J.position = k.pos[j];
+  }
+  const std::vector<int> new_index = order_and_name(out);
+  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v)
+    if (vertex_joint[v] >= 0) vertex_joint[v] = new_index[compact[kept(vertex_joint[v])]];
+  return out;
 }
 
 }  // namespace
@@ -600,24 +626,7 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   for (int j = 0; j < n; ++j)
     merged[j] = k.parent[j] >= 0 && ((j < int(k.gone.size()) && k.gone[j]) ||
                                      (k.pos[j] - k.pos[k.parent[j]]).norm() < opt.min_bone * S.diag);
-  auto kept = [&](int j) {
-    while (merged[j]) j = k.parent[j];
-    return j;
-  };
-  std::vector<int> compact(n, -1);
-  Skeleton grown;
-  for (int j = 0; j < n; ++j)
-    if (!merged[j]) compact[j] = int(grown.joints.size()), grown.joints.push_back(Joint{});
-  for (int j = 0; j < n; ++j) {
-    if (merged[j]) continue;
-    Joint& J = grown.joints[compact[j]];
-    J.parent = k.parent[j] < 0 ? -1 : compact[kept(k.parent[j])];
-    J.position = k.pos[j];
-  }
-  std::vector<int> new_index = order_and_name(grown);
-  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v)
-    if (vertex_joint[v] >= 0) vertex_joint[v] = new_index[compact[kept(vertex_joint[v])]];
-  s = grown;
+  s = collapse_merged(k, merged, vertex_joint);
 }
 
 namespace {
@@ -740,21 +749,7 @@ int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
     for (int j = 0; j < nj; ++j) s.joints[j].position = k.pos[j];
     return moved;
   }
-  std::vector<int> compact(n, -1);
-  Skeleton grown;
-  for (int j = 0; j < n; ++j)
-    if (!dropped[j]) compact[j] = int(grown.joints.size()), grown.joints.push_back(Joint{});
-  for (int j = 0; j < n; ++j)
-    if (!dropped[j])
-      grown.joints[compact[j]] = Joint{"", k.parent[j] < 0 ? -1 : compact[k.parent[j]], k.pos[j]};
-  std::vector<int> new_index = order_and_name(grown);
-  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v) {
-    int j = vertex_joint[v];
-    if (j < 0) continue;
-    if (dropped[j]) j = k.parent[j];
-    vertex_joint[v] = new_index[compact[j]];
-  }
-  s = grown;
+  s = collapse_merged(k, dropped, vertex_joint);
   return moved;
 }
 
