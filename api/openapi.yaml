@@ -357,9 +357,9 @@ components:
           description: |
             default: the skeleton is extracted from a QEM-decimated proxy with the cotangent
             Laplacian. stable: from an isotropically remeshed proxy with the intrinsic
-            Delaunay Laplacian; its leaves stay within 0.03 bounding-box diagonals under
-            noise and Loop subdivision on man, homer and elephant (all joints within
-            0.038-0.045 after subdivision), but thin tails (elephant's, camel's) may be lost.
+            Delaunay Laplacian; its leaves and joints stay within 0.03 bounding-box
+            diagonals after Loop subdivision on man, homer and elephant, but a thin tail
+            fused to a leg (elephant's) may be lost.
         outputs:
           type: array
           minItems: 1

@@ -293,10 +293,12 @@ std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& 
 // A persistent geodesic tip with no leaf near it, inside the region of an end branch,
 // pulls that branch's leaf to the tip's cap: the branch's region may also hold part of
 // the body it hangs from (a thumb beside a fist), which the cap band of extend_leaves
-// then averages in. A tip in the region of a junction or of the root gets a new end
-// branch from that joint to its cap.
+// then averages in. A tip in the region of a junction or of the root, or of an end branch
+// whose leaf covers another tip (camel's tail, which contraction joined to a hind leg),
+// gets a new end branch to its cap from the junction (or root) at the top of that branch.
 void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumber& w,
-                    const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
+                    const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt,
+                    const std::vector<FineTip>& fine_tips) {
   if (!(opt.tip_persistence > 0)) return;
   const int nj = int(k.pos.size());  // tips are matched against the leaves found before
   std::vector<int> nchild, only;       // per joint: its child count, its last child
@@ -309,12 +311,35 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   recount();
   GeodesicTipsOptions gopt;
   gopt.min_persistence = opt.tip_persistence * S.diag;
-  for (const GeodesicTip& tip : geodesic_tips(S.V, graph, gopt)) {
+  std::vector<GeodesicTip> tips = geodesic_tips(S.V, graph, gopt);
+  // Each of the mesh's own tips (most persistent first) claims its nearest fine tip; one
+  // persistent end may peak at another vertex on each mesh (a bust's crown or a horn).
+  std::vector<char> claimed(fine_tips.size(), 0);
+  for (const GeodesicTip& t : std::vector<GeodesicTip>(tips)) {
+    int best = -1;
+    double bd = std::numeric_limits<double>::infinity();
+    for (size_t f = 0; f < fine_tips.size(); ++f) {
+      const double dd = (S.V.row(t.vertex).transpose() - fine_tips[f].position).norm();
+      if (!claimed[f] && dd < bd) bd = dd, best = int(f);
+    }
+    if (best >= 0) claimed[best] = 1;
+  }
+  const size_t own = tips.size();
+  for (size_t f = 0; f < fine_tips.size(); ++f) {
+    if (claimed[f] || !std::isfinite(fine_tips[f].persistence)) continue;
+    bool near = false;
+    for (size_t q = 0; q < own; ++q)
+      near = near || (S.V.row(tips[q].vertex).transpose() - fine_tips[f].position).norm() <=
+                         opt.fine_tip_apart * S.diag;
+    if (!near) tips.push_back({S.nearest(fine_tips[f].position), fine_tips[f].persistence});
+  }
+  std::vector<char> taken(nj, 0);  // leaves that cover a tip
+  for (const GeodesicTip& tip : tips) {
     const Eigen::Vector3d p = S.V.row(tip.vertex).transpose();
     const double reach = opt.tip_cover * std::min(tip.persistence, opt.tip_cover_cap * S.diag);
     bool covered = false;
     for (int j = 1; j < nj; ++j)
-      if (nchild[j] == 0 && (k.pos[j] - p).norm() <= reach) covered = true;
+      if (nchild[j] == 0 && (k.pos[j] - p).norm() <= reach) covered = true, taken[j] = 1;
     if (covered) continue;
     // The leaf of the end branch whose region holds the tip, if any.
     const int holder = vertex_joint[tip.vertex];
@@ -322,7 +347,7 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
     int j = holder;
     if (k.parent[j] >= 0)
       while (nchild[j] == 1) j = only[j];
-    const bool on_end_branch = k.parent[j] >= 0 && nchild[j] == 0;
+    const bool on_end_branch = k.parent[j] >= 0 && nchild[j] == 0 && !(j < nj && taken[j]);
     std::vector<int> prev;
     const std::vector<double> d = shortest_paths(graph, tip.vertex, &prev);
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -332,15 +357,18 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
     if (!(ca > 0)) continue;
     c /= ca;
     if (!on_end_branch) {
-      // No end branch holds the tip (the crown above a bust's root, the far end of a femur
-      // rooted at one end): a new one, from the joint whose region holds it to its cap.
+      // No free end branch holds the tip (the crown above a bust's root, the far end of a
+      // femur rooted at one end, a tail joined to a leg): a new one to its cap, from the
+      // junction (or root) at the top of the holder's branch.
       Eigen::Vector3d in = c;
       if (!deep_inside(w, c, S.margin()) && !S.nudge_in(w, c, in)) continue;
       if (opt.max_joints > 0 && int(k.pos.size()) >= opt.max_joints) continue;
+      int from = holder;
+      while (k.parent[from] >= 0 && nchild[from] == 1) from = k.parent[from];
       c = in;
       j = int(k.pos.size());
       k.pos.push_back(c);
-      k.parent.push_back(holder);
+      k.parent.push_back(from);
       recount();
     } else {
       // Straight out to the cap, or as far as that stays inside; where the way leaves the
@@ -584,7 +612,8 @@ std::vector<int> order_and_name(Skeleton& s) {
 }
 
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
-                 Eigen::VectorXi& vertex_joint, Skeleton& s, const FitOptions& opt) {
+                 Eigen::VectorXi& vertex_joint, Skeleton& s, const FitOptions& opt,
+                 const std::vector<FineTip>& fine_tips) {
   if (s.joints.size() < 2) return;
   Surface S(V, F);
   S.margin_diagonals = opt.margin;
@@ -595,7 +624,7 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   }
   extend_leaves(S, inside, vertex_joint, k, opt);
   const EdgeGraph graph = edge_graph(V, F);
-  leaves_to_tips(S, graph, inside, vertex_joint, k, opt);
+  leaves_to_tips(S, graph, inside, vertex_joint, k, opt, fine_tips);
   merge_junctions(S, vertex_joint, k, opt);
   band_chains(S, graph, inside, k, opt);
   const std::vector<int> nchild = child_counts(k);

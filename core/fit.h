@@ -46,12 +46,19 @@ struct FitOptions {
   double min_bone = 0.001;
   // Geodesic tips (core/geodesic_tips) of at least this persistence (diagonals; 0: off)
   // with no leaf within tip_cover * min(persistence, tip_cover_cap) pull the leaf of the
-  // end branch whose region holds them to their cap: the mesh within tip_cap (geodesic);
-  // held by a junction's or the root's region, they get a new end branch to their cap.
+  // end branch whose region holds them to their cap: the mesh within tip_cap (geodesic).
+  // A tip held by a junction's or the root's region, or by an end branch whose leaf already
+  // covers another tip, gets a new end branch to its cap from the junction (or root) at the
+  // top of the holder's branch.
   double tip_persistence = 0.1;
   double tip_cover = 0.3;
   double tip_cover_cap = 0.3;
   double tip_cap = 0.03;
+  // Fine tips (fit_to_mesh's fine_tips): each of the mesh's own tips claims its nearest one
+  // (one end may peak at another vertex on each surface: a bust's crown, or a horn); an
+  // unclaimed one of finite persistence farther than this (diagonals) from every own tip is
+  // added to them.
+  double fine_tip_apart = 0.05;
   // ...and that branch then has at least this many joints between its top and its leaf,
   // spread along the surface path from the tip to the top, each at its cross-section's middle.
   int tip_chain_joints = 2;
@@ -78,6 +85,13 @@ struct FitOptions {
   double input_margin = 0.002;
 };
 
+// A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy
+// was made from), in the coordinates of V.
+struct FineTip {
+  Eigen::Vector3d position;
+  double persistence;
+};
+
 // @param[in]     V  #V by 3 mesh positions (the coordinates of the skeleton)
 // @param[in]     F  #F by 3 triangles, outward oriented
 // @param[in]     inside  winding number of (V, F)
@@ -85,8 +99,11 @@ struct FitOptions {
 //                renumbered with the joints
 // @param[in,out] skeleton  positions moved, joints added or merged; reordered (parents first) and
 //                renamed with the joint tree's scheme ("root", "limb_<b>_<k>", "limb_<b>_end")
+// @param[in]     fine_tips  tips the remeshing may have flattened (see fine_tip_apart), taken
+//                at their nearest vertex of V, after V's own
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
-                 Eigen::VectorXi& vertex_joint, Skeleton& skeleton, const FitOptions& options = {});
+                 Eigen::VectorXi& vertex_joint, Skeleton& skeleton, const FitOptions& options = {},
+                 const std::vector<FineTip>& fine_tips = {});
 
 // The fit runs on the decimated proxy; this checks the skeleton against the input surface
 // (the input vertex nearest to a point and that vertex's normal, through a uniform grid).

@@ -10,6 +10,7 @@
 #include "core/decimate.h"
 #include "core/error.h"
 #include "core/fit.h"
+#include "core/geodesic_tips.h"
 #include "core/joint_tree.h"
 #include "core/refinement.h"
 #include "core/remesh.h"
@@ -47,6 +48,7 @@ void set_extraction(RigOptions& o, const std::string& mode) {
     o.split_reach = 0.0;
     o.min_bone = 0.001;
     o.medial_reach = 0.0;
+    o.fine_tips = false;
   } else if (mode == "stable") {
     o.remesh_proxy = true;
     o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
@@ -55,6 +57,7 @@ void set_extraction(RigOptions& o, const std::string& mode) {
     o.split_reach = 0.5;
     o.min_bone = 0.015;
     o.medial_reach = 0.05;
+    o.fine_tips = true;
   } else {
     throw Error(ErrorCode::invalid_options,
                 "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
@@ -95,14 +98,12 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   if (!(diag > 0)) throw Error(ErrorCode::empty_mesh, "the mesh has no extent");
   Eigen::MatrixXd V = (mesh.V.rowwise() - centre) / diag;
 
-  Eigen::MatrixXd PV;
-  Eigen::MatrixXi PF;
+  Eigen::MatrixXd PV, DV;
+  Eigen::MatrixXi PF, DF;
   Eigen::VectorXi to_proxy;
   DecimateOptions dopt;
   dopt.target_vertices = options.proxy_vertices;
   if (options.remesh_proxy) {
-    Eigen::MatrixXd DV;
-    Eigen::MatrixXi DF;
     Eigen::VectorXi to_decimated, to_remeshed;
     dopt.target_vertices = 4 * options.proxy_vertices;
     decimate(V, mesh.F, DV, DF, to_decimated, dopt, progress);
@@ -151,7 +152,14 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   fopt.split_reach = options.split_reach;
   fopt.min_bone = options.min_bone;
   fopt.medial_reach = options.medial_reach;
-  fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt);
+  std::vector<FineTip> fine;
+  if (options.remesh_proxy && options.fine_tips) {
+    GeodesicTipsOptions gopt;
+    gopt.min_persistence = fopt.tip_persistence;  // V has a unit diagonal
+    for (const GeodesicTip& t : geodesic_tips(DV, DF, gopt))
+      fine.push_back({DV.row(t.vertex).transpose(), t.persistence});
+  }
+  fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt, fine);
   if (PV.rows() < V.rows())
     keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);
 

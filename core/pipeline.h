@@ -31,13 +31,17 @@ struct RigOptions {
   double split_reach = 0.0;           // FitOptions::split_reach (0: off; else 0.1..10)
   double min_bone = 0.001;            // FitOptions::min_bone (diagonals, 0.0001..0.05)
   double medial_reach = 0.0;          // FitOptions::medial_reach (0: off; else 0.01..1)
+  // With remesh_proxy: geodesic tips are also found on the QEM decimation the proxy was
+  // remeshed from, and those the proxy lacks are passed to the fit (fit_to_mesh's
+  // fine_tips): the remeshing flattens thin tails (camel's).
+  bool fine_tips = false;
 };
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
 // "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy, the intrinsic
 // Delaunay Laplacian, chain_spacing 0.06, junction_merge_radii 0.95, split_reach 0.5,
-// min_bone 0.015 and medial_reach 0.05: leaves and joints move little under jitter and
-// subdivision, thin tails may be lost).
+// min_bone 0.015, medial_reach 0.05 and fine_tips: leaves and joints move little under
+// jitter and subdivision; elephant's tail, fused to its leg, is lost).
 // Throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);
 

@@ -89,30 +89,30 @@ UpAxis parse_up_axis(const std::string& s) {
 }  // namespace
 
 int cmd_rig(int argc, char** argv) {
-  CommandSpec spec{"rig",
-                   "meshrig rig MESH -o OUTDIR [options]",
-                   "Extract the skeleton of a closed mesh (or take --skeleton), compute the skinning "
-                   "weights; write OUTDIR/<name>.dae, <name>.glb, <name>.skeleton.json.",
-                   {{"output", "DIR", "output directory (created if missing)", "", 'o'},
-                    {"detail", "X", "0..1: fewer (0) to more (1) joints", "0.5"},
-                    {"max-joints", "N", "at most N joints (0: no cap)", "0"},
-                    {"extraction", "MODE",
-                     "default, or stable (a remeshed proxy: leaves and joints move little under noise "
-                     "and subdivision; thin tails may be lost)",
-                     "default"},
-                    {"skeleton", "FILE", "skeleton JSON to skin with: skips the extraction", ""},
-                    {"outputs", "LIST", "files to write, a subset of dae,glb,json", "dae,glb,json"},
-                    {"max-influences", "N", "joints per vertex in the weights, 1..8", "4"},
-                    {"up-axis", "Y|Z", "the mesh's up axis (COLLADA up_axis; glTF gets Y up)", "Y"},
-                    {"fill-holes", "N",
-                     "close holes of at most N boundary edges before the extraction (3..1000); "
-                     "the files keep the mesh as read",
-                     std::to_string(FillHolesOptions{}.max_hole_edges) + " when given", 0, "",
-                     true},
-                    {"quiet", "", "no progress bar on stderr"},
-                    {"json", "", "print a JSON summary on stdout"}},
-                   1,
-                   1};
+  CommandSpec spec{
+      "rig",
+      "meshrig rig MESH -o OUTDIR [options]",
+      "Extract the skeleton of a closed mesh (or take --skeleton), compute the skinning "
+      "weights; write OUTDIR/<name>.dae, <name>.glb, <name>.skeleton.json.",
+      {{"output", "DIR", "output directory (created if missing)", "", 'o'},
+       {"detail", "X", "0..1: fewer (0) to more (1) joints", "0.5"},
+       {"max-joints", "N", "at most N joints (0: no cap)", "0"},
+       {"extraction", "MODE",
+        "default, or stable (a remeshed proxy: leaves and joints move little under noise "
+        "and subdivision; a tail fused to a leg may be lost)",
+        "default"},
+       {"skeleton", "FILE", "skeleton JSON to skin with: skips the extraction", ""},
+       {"outputs", "LIST", "files to write, a subset of dae,glb,json", "dae,glb,json"},
+       {"max-influences", "N", "joints per vertex in the weights, 1..8", "4"},
+       {"up-axis", "Y|Z", "the mesh's up axis (COLLADA up_axis; glTF gets Y up)", "Y"},
+       {"fill-holes", "N",
+        "close holes of at most N boundary edges before the extraction (3..1000); "
+        "the files keep the mesh as read",
+        std::to_string(FillHolesOptions{}.max_hole_edges) + " when given", 0, "", true},
+       {"quiet", "", "no progress bar on stderr"},
+       {"json", "", "print a JSON summary on stdout"}},
+      1,
+      1};
   const std::optional<Args> parsed = parse_or_help(spec, argc, argv);
   if (!parsed) return 0;
   const Args& a = *parsed;

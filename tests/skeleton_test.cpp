@@ -409,14 +409,18 @@ TEST(Skeleton, StableExtractionFindsTheThumb) {
   expect_bones_longer(rig_mesh(quality::subdivided(m, 1), o).skeleton, m, 0.015);
 }
 
-// Camel in the stable mode, as read and after one Loop subdivision: the four feet and the
-// head have their leaves (its tail is lost in this mode, README). The subdivided hind foot
-// leaf was 0.098 diagonals off: not inside by the margin, it moved to the middle of the
+// Camel in the stable mode, as read and after one Loop subdivision: the four feet, the
+// head and the tail have their leaves, and no more than a few others. The subdivided hind
+// foot leaf was 0.098 diagonals off: not inside by the margin, it moved to the middle of the
 // chord from the sole, up the leg; a leaf now steps in along the normal instead (0.008).
-// And the skeleton is inside: as read 20 of its 836 bone samples were outside (2.4%; the
-// rule is 2%), 15 of them on a leaf in the flattened tail, which keep_inside_input now
-// merges into its parent (5 of 817).
-TEST(Skeleton, StableExtractionKeepsCamelsFeet) {
+// The tail: the remeshed proxy flattens it (its geodesic tip there has persistence 0.06,
+// 0.082 from the tail), so it is taken from the QEM decimation (RigOptions::fine_tips,
+// persistence 0.12); contraction joined its region to a hind leg whose leaf covers the
+// foot, so it gets a new end branch from the hip junction (0.022 from the tail). And the
+// skeleton is inside: as read 20 of its 836 bone samples were outside (2.4%; the rule is
+// 2%), 15 of them on a leaf in the flattened tail, which keep_inside_input now merges into
+// its parent (5 of 874 with the new tail branch).
+TEST(Skeleton, StableExtractionKeepsCamelsFeetAndTail) {
   RigOptions o;
   o.compute_weights = false;
   set_extraction(o, "stable");
@@ -426,12 +430,14 @@ TEST(Skeleton, StableExtractionKeepsCamelsFeet) {
     const Skeleton s = rig_mesh(sub ? quality::subdivided(m, 1) : m, o).skeleton;
     expect_tree(s);
     quality::expect_inside(m.V, m.F, s);
-    const quality::ExtremityCheck c =
-        quality::check_extremities(quality::named_extremities("camel.off", m), s, diagonal(m.V));
-    for (size_t i = 0; i < c.named.size(); ++i)
-      if (c.named[i].name != "tail")
-        EXPECT_LT(c.nearest_leaf[i], 0.05 * c.diagonal) << c.named[i].name;
+    quality::expect_extremities("camel.off", m, s);
   }
+  RigOptions without = o;
+  without.fine_tips = false;
+  const quality::ExtremityCheck c = quality::check_extremities(
+      quality::named_extremities("camel.off", m), rig_mesh(m, without).skeleton, diagonal(m.V));
+  for (size_t i = 0; i < c.named.size(); ++i)
+    if (c.named[i].name == "tail") EXPECT_GT(c.nearest_leaf[i], 0.1 * c.diagonal);
 }
 
 // FitOptions::medial_reach (stable mode): under a 1e-4 jitter homer's pelvis junction, not
