@@ -274,9 +274,11 @@ void expect_no_zigzag(const Skeleton& s) {
 // within 0.006 of each other, man's shoulder four within 0.015).
 void expect_bones_longer(const Skeleton& s, const Mesh& m, double diagonals) {
   const double diag = diagonal(m.V);
-  for (const auto& J : s.joints)
-    if (J.parent >= 0)
+  for (const auto& J : s.joints) {
+    if (J.parent >= 0) {
       EXPECT_GE((J.position - s.joints[J.parent].position).norm(), diagonals * diag) << J.name;
+    }
+  }
 }
 
 // hand.off is a fist: its thumb leaf used to be 0.200 diagonals from the tip (the thumb
@@ -436,8 +438,11 @@ TEST(Skeleton, StableExtractionKeepsCamelsFeetAndTail) {
   without.fine_tips = false;
   const quality::ExtremityCheck c = quality::check_extremities(
       quality::named_extremities("camel.off", m), rig_mesh(m, without).skeleton, diagonal(m.V));
-  for (size_t i = 0; i < c.named.size(); ++i)
-    if (c.named[i].name == "tail") EXPECT_GT(c.nearest_leaf[i], 0.1 * c.diagonal);
+  for (size_t i = 0; i < c.named.size(); ++i) {
+    if (c.named[i].name == "tail") {
+      EXPECT_GT(c.nearest_leaf[i], 0.1 * c.diagonal);
+    }
+  }
 }
 
 // FitOptions::medial_reach (stable mode): under a 1e-4 jitter homer's pelvis junction, not
@@ -522,22 +527,39 @@ TEST(Skeleton, DeterministicBytes) {
   EXPECT_EQ(a, b);
 }
 
-TEST(Skeleton, SizeIndependent) {
-  Mesh m = load("man.off");
-  const Skeleton& ref = rig_of("man.off").skeleton;
+// Issue 3's size rule: the mesh scaled by 0.001 and by 1000 gives the same joint count and
+// the same joints within 0.01 diagonals. Asserted where it holds (measured, the others in
+// the README): default mode man, homer, elephant, the fist and knot1 (camel: 52 joints
+// instead of 51, 0.007 apart); stable mode man, elephant, camel and knot1 (homer's joints
+// move 0.015-0.031, the fist gets 22 instead of 23).
+void expect_size_independent(const char* name, const std::string& mode) {
+  SCOPED_TRACE(std::string(name) + ", " + mode);
+  const Mesh m = load(name);
+  RigOptions o;
+  o.compute_weights = false;
+  set_extraction(o, mode);
+  const Skeleton ref = rig_mesh(m, o).skeleton;
   const double diag = diagonal(m.V);
   for (double scale : {0.001, 1000.0}) {
     SCOPED_TRACE(scale);
     Mesh s = m;
     s.V *= scale;
     s.input_V *= scale;
-    RigOptions o;
-    o.compute_weights = false;
     Skeleton k = rig_mesh(s, o).skeleton;
     ASSERT_EQ(k.joints.size(), ref.joints.size());
     for (auto& j : k.joints) j.position /= scale;
     EXPECT_LT(quality::hausdorff(quality::positions(k), quality::positions(ref)), 0.01 * diag);
   }
+}
+
+TEST(Skeleton, SizeIndependent) {
+  for (const char* name : {"man.off", "homer.off", "elephant.off", "hand.off", "knot1.off"})
+    expect_size_independent(name, "default");
+}
+
+TEST(Skeleton, StableExtractionSizeIndependent) {
+  for (const char* name : {"man.off", "elephant.off", "camel.off", "knot1.off"})
+    expect_size_independent(name, "stable");
 }
 
 TEST(Skeleton, DetailAndMaxJointsTradeJointCount) {
