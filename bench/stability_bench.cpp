@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else if (a == "--chain-spacing" && i + 1 < argc) {
-      opt.chain_spacing = std::atof(argv[++i]);
+      opt.fit.chain_spacing = std::atof(argv[++i]);
     } else if (a == "--extraction" && i + 1 < argc) {
       set_extraction(opt, argv[++i]);
     } else if (a.rfind("--", 0) == 0) {

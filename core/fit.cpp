@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/edge_graph.h"
+#include "core/error.h"
 #include "core/geodesic_tips.h"
 #include "core/point_grid.h"
 #include "core/winding_number.h"
@@ -609,6 +610,20 @@ std::vector<int> order_and_name(Skeleton& s) {
   }
   s = out;
   return new_index;
+}
+
+void validate(const FitOptions& o) {
+  auto bad = [](const std::string& what) { throw Error(ErrorCode::invalid_options, what); };
+  if (!(o.chain_spacing == 0 || (o.chain_spacing >= 0.01 && o.chain_spacing <= 1)))
+    bad("chain_spacing must be 0 (off) or in 0.01..1");
+  if (!(o.junction_merge_radii == 0 ||
+        (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
+    bad("junction_merge_radii must be 0 (off) or in 0.1..5");
+  if (!(o.split_reach == 0 || (o.split_reach >= 0.1 && o.split_reach <= 10)))
+    bad("split_reach must be 0 (off) or in 0.1..10");
+  if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
+  if (!(o.medial_reach == 0 || (o.medial_reach >= 0.01 && o.medial_reach <= 1)))
+    bad("medial_reach must be 0 (off) or in 0.01..1");
 }
 
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,

@@ -85,6 +85,11 @@ struct FitOptions {
   double input_margin = 0.002;
 };
 
+// Checks the options that the pipeline's modes set; throws Error(invalid_options) naming
+// the bad one: chain_spacing 0 or 0.01..1, junction_merge_radii 0 or 0.1..5, split_reach 0
+// or 0.1..10, min_bone 0.0001..0.05, medial_reach 0 or 0.01..1.
+void validate(const FitOptions& options);
+
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy
 // was made from), in the coordinates of V.
 struct FineTip {

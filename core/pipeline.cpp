@@ -27,37 +27,28 @@ void validate(const RigOptions& o) {
   if (o.max_influences < 1 || o.max_influences > 8) bad("max_influences must be in 1..8");
   if (o.proxy_vertices < 500 || o.proxy_vertices > 50000)
     bad("proxy_vertices must be in 500..50000");
-  if (!(o.chain_spacing == 0 || (o.chain_spacing >= 0.01 && o.chain_spacing <= 1)))
-    bad("chain_spacing must be 0 (off) or in 0.01..1");
-  if (!(o.junction_merge_radii == 0 ||
-        (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
-    bad("junction_merge_radii must be 0 (off) or in 0.1..5");
-  if (!(o.split_reach == 0 || (o.split_reach >= 0.1 && o.split_reach <= 10)))
-    bad("split_reach must be 0 (off) or in 0.1..10");
-  if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
-  if (!(o.medial_reach == 0 || (o.medial_reach >= 0.01 && o.medial_reach <= 1)))
-    bad("medial_reach must be 0 (off) or in 0.01..1");
+  validate(o.fit);
 }
 
 void set_extraction(RigOptions& o, const std::string& mode) {
   if (mode == "default") {
     o.remesh_proxy = false;
     o.contraction_laplacian = ContractionLaplacian::cotangent;
-    o.chain_spacing = 0.0;
-    o.junction_merge_radii = 0.0;
-    o.split_reach = 0.0;
-    o.min_bone = 0.001;
-    o.medial_reach = 0.0;
     o.fine_tips = false;
+    o.fit.chain_spacing = 0.0;
+    o.fit.junction_merge_radii = 0.0;
+    o.fit.split_reach = 0.0;
+    o.fit.min_bone = 0.001;
+    o.fit.medial_reach = 0.0;
   } else if (mode == "stable") {
     o.remesh_proxy = true;
     o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
-    o.chain_spacing = 0.06;
-    o.junction_merge_radii = 0.95;
-    o.split_reach = 0.5;
-    o.min_bone = 0.015;
-    o.medial_reach = 0.05;
     o.fine_tips = true;
+    o.fit.chain_spacing = 0.06;
+    o.fit.junction_merge_radii = 0.95;
+    o.fit.split_reach = 0.5;
+    o.fit.min_bone = 0.015;
+    o.fit.medial_reach = 0.05;
   } else {
     throw Error(ErrorCode::invalid_options,
                 "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
@@ -145,13 +136,8 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   result.skeleton = build_joint_tree(curve, stats, jopt, &node_joint);
   Eigen::VectorXi proxy_joint(PV.rows());
   for (Eigen::Index v = 0; v < PV.rows(); ++v) proxy_joint[v] = node_joint[curve.vertex_node[v]];
-  FitOptions fopt;
+  FitOptions fopt = options.fit;
   fopt.max_joints = options.max_joints;
-  fopt.chain_spacing = options.chain_spacing;
-  fopt.junction_merge_radii = options.junction_merge_radii;
-  fopt.split_reach = options.split_reach;
-  fopt.min_bone = options.min_bone;
-  fopt.medial_reach = options.medial_reach;
   std::vector<FineTip> fine;
   if (options.remesh_proxy && options.fine_tips) {
     GeodesicTipsOptions gopt;

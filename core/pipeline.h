@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/contraction.h"
+#include "core/fit.h"
 #include "core/mesh.h"
 #include "core/progress.h"
 #include "core/skeleton.h"
@@ -26,11 +27,8 @@ struct RigOptions {
   // ContractionOptions::laplacian.
   bool remesh_proxy = false;
   ContractionLaplacian contraction_laplacian = ContractionLaplacian::cotangent;
-  double chain_spacing = 0.0;         // FitOptions::chain_spacing (diagonals; 0: off)
-  double junction_merge_radii = 0.0;  // FitOptions::junction_merge_radii (0: off; else 0.1..5)
-  double split_reach = 0.0;           // FitOptions::split_reach (0: off; else 0.1..10)
-  double min_bone = 0.001;            // FitOptions::min_bone (diagonals, 0.0001..0.05)
-  double medial_reach = 0.0;          // FitOptions::medial_reach (0: off; else 0.01..1)
+  // The fit of the joint tree to the mesh (core/fit.h); its max_joints is max_joints above.
+  FitOptions fit;
   // With remesh_proxy: geodesic tips are also found on the QEM decimation the proxy was
   // remeshed from, and those the proxy lacks are passed to the fit (fit_to_mesh's
   // fine_tips): the remeshing flattens thin tails (camel's).
@@ -39,8 +37,8 @@ struct RigOptions {
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
 // "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy, the intrinsic
-// Delaunay Laplacian, chain_spacing 0.06, junction_merge_radii 0.95, split_reach 0.5,
-// min_bone 0.015, medial_reach 0.05 and fine_tips: leaves and joints move little under
+// Delaunay Laplacian, fine_tips, and the fit's chain_spacing 0.06, junction_merge_radii
+// 0.95, split_reach 0.5, min_bone 0.015 and medial_reach 0.05: leaves and joints move little under
 // jitter and subdivision; elephant's tail, fused to its leg, is lost).
 // Throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);

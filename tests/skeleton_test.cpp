@@ -380,15 +380,15 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   EXPECT_THROW(set_extraction(o, "fast"), Error);
   for (double bad : {0.0, 0.1}) {
     RigOptions q = o;
-    q.min_bone = bad;
+    q.fit.min_bone = bad;
     EXPECT_THROW(validate(q), Error);
   }
-  for (auto bad : {&RigOptions::chain_spacing, &RigOptions::junction_merge_radii,
-                   &RigOptions::split_reach, &RigOptions::medial_reach}) {
+  for (auto bad : {&FitOptions::chain_spacing, &FitOptions::junction_merge_radii,
+                   &FitOptions::split_reach, &FitOptions::medial_reach}) {
     RigOptions q = o;
-    q.*bad = 0.001;
+    q.fit.*bad = 0.001;
     EXPECT_THROW(validate(q), Error);
-    q.*bad = 100;
+    q.fit.*bad = 100;
     EXPECT_THROW(validate(q), Error);
   }
 }
