@@ -260,14 +260,20 @@ class Remesher {
 
   // Passes over the edges longer than 4/3 L at a pass's start, longest first (ties by the
   // vertices), each split once: splitting new halves at once would grow slivery fans.
+  // Lengths are compared in steps of 2^-30 (4/3 L)^2: the two halves of a split edge are
+  // equal but for their last bits, which differ with the input's scale, and the order of
+  // their splits decides the connectivity (before, a mesh scaled by 0.001 was remeshed to
+  // another vertex count: cow 2988 against 2990).
   void split_long() {
+    const double quantum = std::ldexp(hi2_, -30);
     std::vector<std::pair<double, std::pair<int, int>>> todo;
     for (int pass = 0; pass < 30; ++pass) {
       todo.clear();
       for (int h = 0; h < int(C_.size()); ++h) {
         if (dead(h) || O_[h] < h) continue;
         const double l2 = (P_[C_[h]] - P_[C_[next(h)]]).squaredNorm();
-        if (l2 > hi2_ * scale2(C_[h], C_[next(h)])) todo.push_back({-l2, {C_[h], C_[next(h)]}});
+        if (l2 > hi2_ * scale2(C_[h], C_[next(h)]))
+          todo.push_back({-std::floor(l2 / quantum), {C_[h], C_[next(h)]}});
       }
       if (todo.empty()) break;
       std::sort(todo.begin(), todo.end());

@@ -319,6 +319,29 @@ TEST(Remesh, Deterministic) {
   EXPECT_EQ(a.map, b.map);
 }
 
+// The same mesh normalized from another scale (x0.001, x1000) differs in the last bits of
+// its coordinates; the remeshing must not branch on them. The two halves of a split edge
+// are equal but for those bits, and the order of their splits used to decide the
+// connectivity: cow was remeshed to 2988 vertices as read and to 2990 scaled by 0.001.
+TEST(Remesh, SameConnectivityAtAnyScale) {
+  for (const char* name : {"cow.off", "bull.off", "hand.off"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = read_mesh_file(test::mesh_path(name).string());
+    const Result ref = remesh(load(name));
+    for (double scale : {0.001, 1000.0}) {
+      SCOPED_TRACE(scale);
+      Input in{m.V * scale, m.F};
+      const Eigen::RowVector3d lo = in.V.colwise().minCoeff(), hi = in.V.colwise().maxCoeff();
+      in.V = (in.V.rowwise() - 0.5 * (lo + hi)) / (hi - lo).norm();
+      ASSERT_NE(in.V, load(name).V);  // the last bits differ
+      const Result r = remesh(in);
+      ASSERT_EQ(r.F, ref.F);
+      EXPECT_LT((r.V - ref.V).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_EQ(r.map, ref.map);
+    }
+  }
+}
+
 TEST(Remesh, SmallTargetsKeepTopology) {
   for (const char* name : {"knot1.off", "hand.off"}) {
     SCOPED_TRACE(name);

@@ -528,10 +528,11 @@ TEST(Skeleton, DeterministicBytes) {
 }
 
 // Issue 3's size rule: the mesh scaled by 0.001 and by 1000 gives the same joint count and
-// the same joints within 0.01 diagonals. Asserted where it holds (measured, the others in
-// the README): default mode man, homer, elephant, the fist and knot1 (camel: 52 joints
-// instead of 51, 0.007 apart); stable mode man, elephant, camel and knot1 (homer's joints
-// move 0.015-0.031, the fist gets 22 instead of 23).
+// the same joints within 0.01 diagonals. Asserted where it holds (build/bench/quality_bench;
+// the others in the README): in both modes on the closed meshes but the filled
+// mannequin-devil bust, and in the default mode but camel (52 joints instead of 51, 0.007
+// apart). In the stable mode homer's joints moved 0.015-0.031 and the fist got 22 joints
+// instead of 23 until the remeshing stopped ordering splits by the last bits of lengths.
 void expect_size_independent(const char* name, const std::string& mode) {
   SCOPED_TRACE(std::string(name) + ", " + mode);
   const Mesh m = load(name);
@@ -553,12 +554,15 @@ void expect_size_independent(const char* name, const std::string& mode) {
 }
 
 TEST(Skeleton, SizeIndependent) {
-  for (const char* name : {"man.off", "homer.off", "elephant.off", "hand.off", "knot1.off"})
+  for (const char* name : {"bull.off", "cactus.off", "cow.off", "dino.off", "elephant.off",
+                           "femur.off", "hand.off", "homer.off", "knot1.off", "man.off"})
     expect_size_independent(name, "default");
 }
 
 TEST(Skeleton, StableExtractionSizeIndependent) {
-  for (const char* name : {"man.off", "elephant.off", "camel.off", "knot1.off"})
+  for (const char* name :
+       {"bull.off", "cactus.off", "camel.off", "cow.off", "dino.off", "elephant.off", "femur.off",
+        "hand.off", "homer.off", "knot1.off", "man.off"})
     expect_size_independent(name, "stable");
 }
 
