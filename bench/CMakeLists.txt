@@ -33,3 +33,8 @@ target_link_libraries(remesh_bench PRIVATE meshrig_core)
 add_executable(stability_bench stability_bench.cpp)
 target_link_libraries(stability_bench PRIVATE meshrig_core)
 target_compile_definitions(stability_bench PRIVATE MESHRIG_SHARED_DIR="${MESHRIG_SHARED_DIR}")
+# Issue 3's quality rules per mesh (tree, joint count, inside, named extremities, size,
+# resolution, determinism), in either extraction mode.
+add_executable(quality_bench quality_bench.cpp)
+target_link_libraries(quality_bench PRIVATE meshrig_core)
+target_compile_definitions(quality_bench PRIVATE MESHRIG_SHARED_DIR="${MESHRIG_SHARED_DIR}")

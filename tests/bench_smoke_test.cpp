@@ -102,3 +102,22 @@ TEST(BenchSmoke, SkeletonBenchPrintsStagesInBothModes) {
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("extraction must be"), std::string::npos) << bad.err;
 }
+
+TEST(BenchSmoke, QualityBenchPrintsTheRulesInBothModes) {
+  const fs::path bin = bench_bin("quality_bench");
+  if (!fs::exists(bin)) GTEST_SKIP() << "quality_bench not built (MESHRIG_BUILD_BENCH=OFF)";
+  const std::string mesh = sh_quote(meshrig::test::mesh_path("hand.off").string());
+  for (const char* mode : {"default", "stable"}) {
+    SCOPED_TRACE(mode);
+    auto r = run(sh_quote(bin.string()) + " " + mesh + " --extraction " + mode);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find(std::string("extraction: ") + mode), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| hand.off | "), std::string::npos) << r.out;
+    // The fist's extremity (its thumb) is found in both modes, as the tests assert.
+    EXPECT_NE(r.out.find("1/1, worst"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("rules met: "), std::string::npos) << r.out;
+  }
+  auto bad = run(sh_quote(bin.string()) + " " + mesh + " --extraction fast");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("extraction must be"), std::string::npos) << bad.err;
+}
