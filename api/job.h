@@ -31,7 +31,7 @@ struct JobOptions {
   // 0: an open mesh fails with open_mesh; else holes of at most this many boundary edges
   // are filled before the extraction (3..1000; ReadOptions::fill_holes).
   int fill_holes = 0;
-  std::string extraction = "default";  // "default" or "stable" (set_extraction, core/pipeline.h)
+  std::string extraction = "stable";  // "stable" or "qem" (set_extraction, core/pipeline.h)
   std::vector<std::string> outputs = all_outputs();  // subset of all_outputs(), in that order
 };
 

@@ -50,7 +50,7 @@ paths:
         - {name: max_joints, in: query, schema: {type: integer, minimum: 0, maximum: 1000}}
         - {name: fill_holes, in: query, description: "fill holes of at most N boundary edges first (true: 200; 0 or false: off)", schema: {oneOf: [{type: integer, minimum: 0, maximum: 1000}, {type: boolean}]}}
         - {name: up_axis, in: query, schema: {type: string, enum: [y, z]}}
-        - {name: extraction, in: query, description: "default, or stable (a remeshed proxy; see JobOptions)", schema: {type: string, enum: [default, stable]}}
+        - {name: extraction, in: query, description: "stable (the default: a remeshed proxy) or qem (the QEM proxy); see JobOptions", schema: {type: string, enum: [stable, qem], default: stable}}
         - {name: outputs, in: query, description: comma-separated output names, schema: {type: string, example: "skeleton.json,rig.glb"}}
       requestBody:
         required: true
@@ -352,14 +352,15 @@ components:
         up_axis: {type: string, enum: [y, z], default: y, description: COLLADA up axis}
         extraction:
           type: string
-          enum: [default, stable]
-          default: default
+          enum: [stable, qem]
+          default: stable
           description: |
-            default: the skeleton is extracted from a QEM-decimated proxy with the cotangent
-            Laplacian. stable: from an isotropically remeshed proxy with the intrinsic
-            Delaunay Laplacian; its leaves and joints stay within 0.03 bounding-box
-            diagonals after Loop subdivision on man, homer and elephant, but a thin tail
-            fused to a leg (elephant's) may be lost.
+            stable: the skeleton is extracted from an isotropically remeshed proxy with the
+            intrinsic Delaunay Laplacian; its leaves and joints stay within 0.03
+            bounding-box diagonals after Loop subdivision on man, homer and elephant, the
+            same at any scale, but a thin tail fused to a leg (elephant's) may be lost.
+            qem: from a QEM-decimated proxy with the cotangent Laplacian (the default
+            until session 7; its old name "default" is still read and echoed as "qem").
         outputs:
           type: array
           minItems: 1

@@ -1,4 +1,4 @@
-// quality_bench [MESH ...] [--extraction default|stable]
+// quality_bench [MESH ...] [--extraction stable|qem]
 // Issue 3's quality rules measured on each mesh (the tests assert them on the meshes where
 // they hold; this prints them everywhere). Without MESH: the closed meshes of
 // ../shared/meshes, mannequin-devil after hole filling (200 edges). Columns:
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> paths;
   RigOptions opt;
   opt.compute_weights = false;
-  std::string mode = "default";
+  std::string mode = "stable";
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
         mode = argv[++i];
         set_extraction(opt, mode);
       } else if (a.rfind("--", 0) == 0) {
-        std::fprintf(stderr, "usage: quality_bench [MESH ...] [--extraction default|stable]\n");
+        std::fprintf(stderr, "usage: quality_bench [MESH ...] [--extraction stable|qem]\n");
         return 2;
       } else {
         paths.push_back(a);

@@ -1,5 +1,5 @@
 // skeleton_bench MESH [--runs N] [--subdivide L] [--detail X] [--proxy N]
-//                [--extraction default|stable] [--json OUT]
+//                [--extraction stable|qem] [--json OUT]
 // Prints the wall time of reading the mesh, of every skeleton stage and of writing the
 // skeleton JSON (best of N runs), the joint count and the peak memory (getrusage).
 #include <sys/resource.h>
@@ -25,10 +25,10 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: skeleton_bench MESH [--runs N] [--subdivide L] [--detail X] [--proxy N] "
-                 "[--extraction default|stable] [--json OUT]\n");
+                 "[--extraction stable|qem] [--json OUT]\n");
     return 2;
   }
-  std::string path = argv[1], json_out, extraction = "default";
+  std::string path = argv[1], json_out, extraction = "stable";
   int runs = 3, levels = 0;
   RigOptions opt;
   opt.compute_weights = false;

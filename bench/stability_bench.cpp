@@ -1,10 +1,11 @@
 // stability_bench [MESH ...] [--proxy N] [--remesh] [--laplacian
-// cotangent|fixed|intrinsic-delaunay] [--chain-spacing X] [--extraction default|stable] How far the skeleton moves when the input barely changes. For
-// each mesh (default: the five characters of shared/meshes) it rigs the mesh as read, then (a) the
-// mesh with every coordinate moved by a deterministic pseudo-random offset in [-A/2, A/2]
-// diagonals, for A = 1e-6 .. 1e-3, and (b) the mesh after one Loop subdivision (issue 3's bound:
-// 0.03), and prints each variant's joint and leaf counts and the Hausdorff distances (in diagonals)
-// of its leaves and of all its joints to those of the mesh as read.
+// cotangent|fixed|intrinsic-delaunay] [--chain-spacing X] [--extraction stable|qem] How far the
+// skeleton moves when the input barely changes. For each mesh (default: the five characters of
+// shared/meshes) it rigs the mesh as read, then (a) the mesh with every coordinate moved by a
+// deterministic pseudo-random offset in [-A/2, A/2] diagonals, for A = 1e-6 .. 1e-3, and (b) the
+// mesh after one Loop subdivision (issue 3's bound: 0.03), and prints each variant's joint and leaf
+// counts and the Hausdorff distances (in diagonals) of its leaves and of all its joints to those of
+// the mesh as read.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -65,7 +66,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: stability_bench [MESH ...] [--proxy N] [--remesh] [--laplacian "
                    "cotangent|fixed|intrinsic-delaunay] [--chain-spacing X] [--extraction "
-                   "default|stable]\n");
+                   "stable|qem]\n");
       return 2;
     } else
       paths.push_back(a);

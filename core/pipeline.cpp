@@ -31,28 +31,20 @@ void validate(const RigOptions& o) {
 }
 
 void set_extraction(RigOptions& o, const std::string& mode) {
-  if (mode == "default") {
-    o.remesh_proxy = false;
-    o.contraction_laplacian = ContractionLaplacian::cotangent;
-    o.fine_tips = false;
-    o.fit.chain_spacing = 0.0;
-    o.fit.junction_merge_radii = 0.0;
-    o.fit.split_reach = 0.0;
-    o.fit.min_bone = 0.001;
-    o.fit.medial_reach = 0.0;
-  } else if (mode == "stable") {
-    o.remesh_proxy = true;
-    o.contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
-    o.fine_tips = true;
-    o.fit.chain_spacing = 0.06;
-    o.fit.junction_merge_radii = 0.95;
-    o.fit.split_reach = 0.5;
-    o.fit.min_bone = 0.015;
-    o.fit.medial_reach = 0.05;
-  } else {
+  const bool stable = mode == "stable";
+  if (!stable && mode != "qem" && mode != "default")
     throw Error(ErrorCode::invalid_options,
-                "extraction must be \"default\" or \"stable\", got \"" + mode + "\"");
-  }
+                "extraction must be \"stable\" or \"qem\", got \"" + mode + "\"");
+  o.remesh_proxy = stable;
+  o.contraction_laplacian =
+      stable ? ContractionLaplacian::intrinsic_delaunay : ContractionLaplacian::cotangent;
+  o.fine_tips = stable;
+  const FitOptions f = stable ? stable_fit() : FitOptions{};
+  o.fit.chain_spacing = f.chain_spacing;
+  o.fit.junction_merge_radii = f.junction_merge_radii;
+  o.fit.split_reach = f.split_reach;
+  o.fit.min_bone = f.min_bone;
+  o.fit.medial_reach = f.medial_reach;
 }
 
 namespace {

@@ -12,6 +12,19 @@
 
 namespace meshrig {
 
+// The fit rules of the stable extraction (the default; see set_extraction): band chains
+// (chain_spacing 0.06), junction clusters (junction_merge_radii 0.95), split_reach 0.5,
+// min_bone 0.015 and medial_reach 0.05. FitOptions' own defaults are the qem extraction's.
+inline FitOptions stable_fit() {
+  FitOptions f;
+  f.chain_spacing = 0.06;
+  f.junction_merge_radii = 0.95;
+  f.split_reach = 0.5;
+  f.min_bone = 0.015;
+  f.medial_reach = 0.05;
+  return f;
+}
+
 struct RigOptions {
   double detail = 0.5;     // 0..1: fewer joints (0) to more joints and fidelity (1)
   int max_joints = 0;      // 0: no cap; else the joint tree is simplified to at most this many
@@ -20,27 +33,29 @@ struct RigOptions {
   // Skeleton extraction contracts a decimated proxy of about this many vertices (the full
   // mesh when smaller); 500..50000.
   int proxy_vertices = 3000;
-  // Measured alternatives, off by default (README, "Skeleton extraction"; stability_bench):
-  // remesh_proxy: the proxy is the isotropic remeshing (core/remesh) of a QEM decimation to
-  // 4 x proxy_vertices (of the mesh itself when smaller), so every mesh is contracted at
-  // the same resolution with well-shaped triangles; contraction_laplacian: see
-  // ContractionOptions::laplacian.
-  bool remesh_proxy = false;
-  ContractionLaplacian contraction_laplacian = ContractionLaplacian::cotangent;
+  // The extraction; these defaults are the stable one's (set_extraction; README, "Skeleton
+  // extraction"). remesh_proxy: the proxy is the isotropic remeshing (core/remesh) of a QEM
+  // decimation to 4 x proxy_vertices (of the mesh itself when smaller), so every mesh is
+  // contracted at the same resolution with well-shaped triangles (false: the QEM
+  // decimation itself); contraction_laplacian: see ContractionOptions::laplacian.
+  bool remesh_proxy = true;
+  ContractionLaplacian contraction_laplacian = ContractionLaplacian::intrinsic_delaunay;
   // The fit of the joint tree to the mesh (core/fit.h); its max_joints is max_joints above.
-  FitOptions fit;
+  FitOptions fit = stable_fit();
   // With remesh_proxy: geodesic tips are also found on the QEM decimation the proxy was
   // remeshed from, and those the proxy lacks are passed to the fit (fit_to_mesh's
   // fine_tips): the remeshing flattens thin tails (camel's).
-  bool fine_tips = false;
+  bool fine_tips = true;
 };
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
-// "default" (a QEM proxy, cotangent Laplacian) or "stable" (remesh_proxy, the intrinsic
-// Delaunay Laplacian, fine_tips, and the fit's chain_spacing 0.06, junction_merge_radii
-// 0.95, split_reach 0.5, min_bone 0.015 and medial_reach 0.05: leaves and joints move little under
-// jitter and subdivision; elephant's tail, fused to its leg, is lost).
-// Throws invalid_options for another name.
+// "stable", the default (remesh_proxy, the intrinsic Delaunay Laplacian, fine_tips and
+// stable_fit(): leaves and joints move little under subdivision and with the scale;
+// elephant's tail, fused to its leg, is lost), or "qem" (the QEM decimation as the proxy,
+// the cotangent Laplacian, FitOptions' defaults: the default until session 7, which still
+// accepts its old name "default", so stored jobs and scripts keep their meaning).
+// Sets remesh_proxy, contraction_laplacian, fine_tips and the five fit fields stable_fit()
+// sets; throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);
 
 struct RigResult {

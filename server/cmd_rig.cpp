@@ -98,9 +98,9 @@ int cmd_rig(int argc, char** argv) {
        {"detail", "X", "0..1: fewer (0) to more (1) joints", "0.5"},
        {"max-joints", "N", "at most N joints (0: no cap)", "0"},
        {"extraction", "MODE",
-        "default, or stable (a remeshed proxy: leaves and joints move little under noise "
-        "and subdivision; a tail fused to a leg may be lost)",
-        "default"},
+        "stable (a remeshed proxy: leaves and joints move little under subdivision and "
+        "scaling; a tail fused to a leg may be lost) or qem (the QEM proxy)",
+        "stable"},
        {"skeleton", "FILE", "skeleton JSON to skin with: skips the extraction", ""},
        {"outputs", "LIST", "files to write, a subset of dae,glb,json", "dae,glb,json"},
        {"max-influences", "N", "joints per vertex in the weights, 1..8", "4"},
@@ -122,7 +122,7 @@ int cmd_rig(int argc, char** argv) {
   options.detail = a.get_double("detail", 0.5, 0.0, 1.0);
   options.max_joints = int(a.get_int("max-joints", 0, 0, 10000));
   options.max_influences = int(a.get_int("max-influences", 4, 1, 8));
-  set_extraction(options, a.get_or("extraction", "default"));
+  set_extraction(options, a.get_or("extraction", "stable"));
   validate(options);
   const Outputs outputs = parse_outputs(a.get_or("outputs", "dae,glb,json"));
   ExportOptions export_options;

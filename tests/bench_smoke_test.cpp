@@ -91,7 +91,7 @@ TEST(BenchSmoke, SkeletonBenchPrintsStagesInBothModes) {
   const fs::path bin = bench_bin("skeleton_bench");
   if (!fs::exists(bin)) GTEST_SKIP() << "skeleton_bench not built (MESHRIG_BUILD_BENCH=OFF)";
   const std::string mesh = sh_quote(meshrig::test::mesh_path("hand.off").string());
-  for (const char* mode : {"default", "stable"}) {
+  for (const char* mode : {"stable", "qem"}) {
     SCOPED_TRACE(mode);
     auto r = run(sh_quote(bin.string()) + " " + mesh + " --runs 1 --extraction " + mode);
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -107,7 +107,7 @@ TEST(BenchSmoke, QualityBenchPrintsTheRulesInBothModes) {
   const fs::path bin = bench_bin("quality_bench");
   if (!fs::exists(bin)) GTEST_SKIP() << "quality_bench not built (MESHRIG_BUILD_BENCH=OFF)";
   const std::string mesh = sh_quote(meshrig::test::mesh_path("hand.off").string());
-  for (const char* mode : {"default", "stable"}) {
+  for (const char* mode : {"stable", "qem"}) {
     SCOPED_TRACE(mode);
     auto r = run(sh_quote(bin.string()) + " " + mesh + " --extraction " + mode);
     ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -392,30 +392,15 @@ TEST(FillHoles, MannequinDevilSkeletonIsOneTreeInside) {
   quality::expect_inside(m.V, m.F, s);
 }
 
-// DISABLED: measured on the filled mesh: 5 joints (need 8..80), 2 leaves, both at the
-// bottom corners of the neck cut (x = -10.7 and 11.9, z = -19.1); the root sits in the
-// head (z = 13.5) and the nearest leaf to the crown is 0.691 diagonals away (need 0.05).
-// The default proxy has no geodesic tip at the crown; the stable extraction passes
-// (MannequinDevilStableExtractionHasTheCrown).
-TEST(FillHoles, DISABLED_MannequinDevilSkeletonJointCountAndHead) {
+// Issue 3's joint count and head on the filled bust, at the defaults (the stable
+// extraction): its remeshed proxy has a geodesic tip at the crown (persistence 0.106) in
+// the region of the root, which no end branch holds; the fit gives it a new end branch.
+// Measured: 16 joints, 4 leaves, the crown's leaf 0.022 diagonals away. The qem extraction
+// (the default until session 7) fails: 5 joints, 2 leaves at the bottom corners of the
+// neck cut, the nearest leaf 0.498 diagonals from the crown (its proxy has no tip there).
+TEST(FillHoles, MannequinDevilSkeletonJointCountAndHead) {
   const Mesh m = load("mannequin-devil.off", 200);
   const Skeleton s = mannequin_skeleton(m);
-  EXPECT_GE(s.joints.size(), 8u);
-  EXPECT_LE(s.joints.size(), 80u);
-  quality::expect_extremities("mannequin-devil.off", m, s);
-}
-
-// The stable extraction (set_extraction "stable") on the filled bust: its remeshed proxy
-// has a geodesic tip at the crown (persistence 0.106) in the region of the root, which no
-// end branch holds; the fit gives it a new end branch. Measured: 16 joints, 4 leaves, the
-// crown's leaf 0.022 diagonals away (the default mode: 5 joints, 0.498; its proxy has no
-// tip there).
-TEST(FillHoles, MannequinDevilStableExtractionHasTheCrown) {
-  const Mesh m = load("mannequin-devil.off", 200);
-  RigOptions o;
-  o.compute_weights = false;
-  set_extraction(o, "stable");
-  const Skeleton s = rig_mesh(m, o).skeleton;
   quality::expect_tree(s);
   EXPECT_GE(s.joints.size(), 8u);
   EXPECT_LE(s.joints.size(), 80u);

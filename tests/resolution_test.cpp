@@ -88,10 +88,10 @@ TEST(Resolution, Homer20kOneTreeInsideTheMesh) {
   expect_quality_after_subdivision("homer.off", 1, {true, true, false});
 }
 
-// DISABLED: measured failure (main at 12:20): the left foot's leaf is at the toes,
-// (-0.051, -0.478, 0.098), 0.081 diagonals from the sole's centroid (-0.079, -0.494, 0.007)
-// (the bound is 0.05); the other four named within 0.047.
-TEST(Resolution, DISABLED_Homer20kLeafAtEveryNamedExtremity) {
+// With the qem extraction (the default until session 7) this failed: the left foot's leaf
+// was at the toes, 0.081 diagonals from the sole's centroid (the bound is 0.05). With the
+// stable extraction: head 0.023, feet 0.028 and 0.043, hands 0.021 and 0.016.
+TEST(Resolution, Homer20kLeafAtEveryNamedExtremity) {
   expect_quality_after_subdivision("homer.off", 1, {false, false, true});
 }
 

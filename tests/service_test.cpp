@@ -283,30 +283,32 @@ TEST(Service, FillHolesOptionRigsAnOpenMesh) {
   EXPECT_EQ(error_code(r), "invalid_options");
 }
 
-// options.extraction: "stable" rigs with the remeshed proxy (another skeleton than the
-// default's), is echoed, keys the result cache apart from the default; other names are 400.
+// options.extraction: "qem" rigs with the QEM proxy (another skeleton than the default
+// "stable"), is echoed, keys the result cache apart from the default; "default" (its name
+// until session 7) is read as "qem"; other names are 400.
 TEST(Service, ExtractionOptionIsAppliedEchoedAndCachedApart) {
   TempDir tmp;
   Server s(tmp.path() / "data");
   auto c = s.client();
   const std::string homer = read_file(mesh_path("homer.off"));
-  auto r = upload(c, homer, "?name=homer.off&extraction=stable&outputs=skeleton.json");
+  auto r = upload(c, homer, "?name=homer.off&extraction=qem&outputs=skeleton.json");
   ASSERT_EQ(r->status, 202) << r->body;
-  EXPECT_EQ(body_json(r)["options"]["extraction"], "stable");
+  EXPECT_EQ(body_json(r)["options"]["extraction"], "qem");
   const json st = wait_job(c, body_json(r)["id"], terminal);
   ASSERT_EQ(st["state"], "succeeded") << st.dump();
   const json df = wait_job(c, body_json(upload(c, homer, "?name=homer.off&outputs=skeleton.json"))["id"], terminal);
   ASSERT_EQ(df["state"], "succeeded") << df.dump();
   EXPECT_EQ(df["cached"], false);
-  EXPECT_EQ(df["options"]["extraction"], "default");
+  EXPECT_EQ(df["options"]["extraction"], "stable");
   auto skeleton = [&](const json& job) {
     auto g = c.Get(("/api/v1/jobs/" + job["id"].get<std::string>() + "/skeleton.json").c_str());
     EXPECT_EQ(g->status, 200);
     return json::parse(g->body)["joints"];
   };
   EXPECT_NE(skeleton(st), skeleton(df));
-  const json again = body_json(upload_multipart(c, homer, "homer.off",
-                                                R"({"extraction": "stable", "outputs": ["skeleton.json"]})"));
+  const json again = body_json(upload_multipart(
+      c, homer, "homer.off", R"({"extraction": "default", "outputs": ["skeleton.json"]})"));
+  EXPECT_EQ(again["options"]["extraction"], "qem") << again.dump();
   EXPECT_EQ(again["cached"], true) << again.dump();
   EXPECT_EQ(skeleton(again), skeleton(st));
   for (const char* bad : {R"({"extraction": "fast"})", R"({"extraction": 1})"}) {

@@ -73,13 +73,15 @@ TEST(SkinCli, OutputsPicksASubset) {
   }
 }
 
-// --extraction stable: another skeleton than the default, the same one on every run; an
-// unknown mode is an invalid_options usage error.
-TEST(SkinCli, ExtractionModeStableIsDeterministic) {
+// --extraction qem: another skeleton than the default (stable), the same one on every run;
+// an unknown mode is an invalid_options usage error naming the modes.
+TEST(SkinCli, ExtractionModeQemIsDeterministic) {
   test::TempDir a, b, d;
   const std::string homer = q(test::mesh_path("homer.off"));
   for (const auto* dir : {&a, &b})
-    ASSERT_EQ(rig(homer + " -o " + q(dir->path()) + " --quiet --outputs json --extraction stable").exit_code, 0);
+    ASSERT_EQ(
+        rig(homer + " -o " + q(dir->path()) + " --quiet --outputs json --extraction qem").exit_code,
+        0);
   ASSERT_EQ(rig(homer + " -o " + q(d.path()) + " --quiet --outputs json").exit_code, 0);
   const std::string sa = test::read_file(a.path() / "homer.skeleton.json");
   EXPECT_EQ(sa, test::read_file(b.path() / "homer.skeleton.json"));
@@ -88,7 +90,7 @@ TEST(SkinCli, ExtractionModeStableIsDeterministic) {
   const auto bad = rig(homer + " -o " + q(d.path()) + " --quiet --extraction fast");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("invalid_options"), std::string::npos) << bad.err;
-  EXPECT_NE(bad.err.find("stable"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("\"stable\" or \"qem\""), std::string::npos) << bad.err;
 }
 
 TEST(SkinCli, SkeletonFileSkipsExtractionAndIsValidated) {

@@ -78,7 +78,7 @@ function options() {
     up_axis: $('opt-up').value,
   };
   if ($('opt-fill').checked) o.fill_holes = true;  // the server's default limit
-  if ($('opt-stable').checked) o.extraction = 'stable';
+  if ($('opt-qem').checked) o.extraction = 'qem';
   return o;
 }
 

@@ -237,9 +237,9 @@ test('delete a branch and re-skin: a new job with fewer joints is shown', T, asy
   assertNoProblems(page);
 });
 
-test('the options reach the job; 8 influences per vertex skin on the GPU; Z up; stable extraction', T, async () => {
+test('the options reach the job; 8 influences per vertex skin on the GPU; Z up; QEM extraction', T, async () => {
   await page.locator('#opt-detail').fill('0.3');
-  await page.locator('#opt-stable').check();
+  await page.locator('#opt-qem').check();
   await page.locator('#opt-influences').fill('8');
   await page.locator('#opt-up').selectOption('z');
   // The job shown before the upload, read first: a small mesh can be rigged and shown
@@ -251,7 +251,7 @@ test('the options reach the job; 8 influences per vertex skin on the GPU; Z up; 
   assert.equal(job.options.max_influences, 8);
   assert.equal(job.options.detail, 0.3);
   assert.equal(job.options.up_axis, 'z');
-  assert.equal(job.options.extraction, 'stable');
+  assert.equal(job.options.extraction, 'qem');
   const { body: doc } = await getJson(`${server.url}/api/v1/jobs/${s.jobId}/skeleton.json`);
   assert.equal(doc.weights.influences, 8);
   // Pose every joint a little: the shader (8 influences) and the CPU reference agree
@@ -274,7 +274,7 @@ test('the options reach the job; 8 influences per vertex skin on the GPU; Z up; 
   await page.locator('#opt-detail').fill('0.5');
   await page.locator('#opt-influences').fill('4');
   await page.locator('#opt-up').selectOption('y');
-  await page.locator('#opt-stable').uncheck();
+  await page.locator('#opt-qem').uncheck();
   assertNoProblems(page);
 });
 
