@@ -316,7 +316,7 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   // Each of the mesh's own tips (most persistent first) claims its nearest fine tip; one
   // persistent end may peak at another vertex on each mesh (a bust's crown or a horn).
   std::vector<char> claimed(fine_tips.size(), 0);
-  for (const GeodesicTip& t : std::vector<GeodesicTip>(tips)) {
+  for (const GeodesicTip& t : tips) {
     int best = -1;
     double bd = std::numeric_limits<double>::infinity();
     for (size_t f = 0; f < fine_tips.size(); ++f) {

@@ -54,14 +54,14 @@ struct FitOptions {
   double tip_cover = 0.3;
   double tip_cover_cap = 0.3;
   double tip_cap = 0.03;
+  // ...and that branch then has at least this many joints between its top and its leaf,
+  // spread along the surface path from the tip to the top, each at its cross-section's middle.
+  int tip_chain_joints = 2;
   // Fine tips (fit_to_mesh's fine_tips): each of the mesh's own tips claims its nearest one
   // (one end may peak at another vertex on each surface: a bust's crown, or a horn); an
   // unclaimed one of finite persistence farther than this (diagonals) from every own tip is
   // added to them.
   double fine_tip_apart = 0.05;
-  // ...and that branch then has at least this many joints between its top and its leaf,
-  // spread along the surface path from the tip to the top, each at its cross-section's middle.
-  int tip_chain_joints = 2;
   // 0: off. Else each end branch's interior joints are replaced by joints at the centroids
   // of the surface bands of the geodesic distance from its leaf, one per chain_spacing
   // diagonals of that distance (intrinsic, so alike for any sampling of the surface).
