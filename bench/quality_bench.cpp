@@ -2,51 +2,32 @@
 // Issue 3's quality rules measured on each mesh (the tests assert them on the meshes where
 // they hold; this prints them everywhere). Without MESH: the closed meshes of
 // ../shared/meshes, mannequin-devil after hole filling (200 edges). Columns:
-//   joints   the count (rule: 8..80) and "tree" when there is one root and parents come
-//            first (knot1 has genus 1: a tree, not a loop)
+//   joints   the count (rule: 8..80) and "tree" when validate_skeleton takes it (one root,
+//            parents first; knot1 has genus 1: a tree, not a loop)
 //   inside   joints outside the input / bone samples outside (19 per bone; rule: 0 and 2%)
 //   named    named extremities with a leaf within 0.05 diagonals, the worst distance, and
 //            the leaves beyond them (rule: all, and at most 3 more leaves than named)
 //   size     x0.001 and x1000: the same joint count and joints within 0.01 diagonals
 //   Loop x1  leaf count and the leaf / joint distances after one Loop subdivision (0.03)
-//   same     two runs give the same joints, bit for bit
+//   same     two runs give byte-identical skeleton JSON
 // Distances are in bounding-box diagonals; "FAIL" marks a broken rule.
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "core/exports.h"
 #include "core/fill_holes.h"
 #include "core/intake.h"
 #include "core/pipeline.h"
+#include "core/weights.h"
 #include "core/winding_number.h"
 #include "tests/skeleton_quality.h"
 
 using namespace meshrig;
 
 namespace {
-
-bool is_tree(const Skeleton& s) {
-  int roots = 0;
-  for (size_t j = 0; j < s.joints.size(); ++j) {
-    const int p = s.joints[j].parent;
-    if (p < 0) ++roots;
-    if (p >= int(j)) return false;
-  }
-  return roots == 1;
-}
-
-bool same_bits(const Skeleton& a, const Skeleton& b) {
-  if (a.joints.size() != b.joints.size()) return false;
-  for (size_t j = 0; j < a.joints.size(); ++j)
-    if (a.joints[j].parent != b.joints[j].parent ||
-        std::memcmp(a.joints[j].position.data(), b.joints[j].position.data(), 3 * sizeof(double)) !=
-            0)
-      return false;
-  return true;
-}
 
 const char* mark(bool ok) {
   return ok ? "" : " FAIL";
@@ -72,7 +53,13 @@ void row(const std::string& path, const RigOptions& o, Tally& t) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const size_t n = s.joints.size();
-  const bool tree = is_tree(s), count_ok = n >= 8 && n <= 80;
+  bool tree = true;
+  try {
+    validate_skeleton(s);
+  } catch (const Error&) {
+    tree = false;
+  }
+  const bool count_ok = n >= 8 && n <= 80;
   t.add(tree && count_ok);
 
   const WindingNumber wn(m.V, m.F);
@@ -118,7 +105,8 @@ void row(const std::string& path, const RigOptions& o, Tally& t) {
   const bool loop_ok = la.size() == lb.size() && leaf_d < 0.03 && joint_d < 0.03;
   t.add(loop_ok);
 
-  const bool same = same_bits(s, rig_mesh(m, o).skeleton);
+  const bool same =
+      write_skeleton_json(m, s, nullptr) == write_skeleton_json(m, rig_mesh(m, o).skeleton, nullptr);
   t.add(same);
 
   std::printf(

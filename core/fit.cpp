@@ -291,6 +291,33 @@ std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& 
   return out;
 }
 
+// The fine tips no tip of S stands for, appended to `tips` at their nearest vertex of S.
+// Each of S's tips (most persistent first) claims its nearest fine tip: one persistent end
+// may peak at another vertex on each surface (a bust's crown or a horn). An unclaimed one
+// of finite persistence farther than `apart` (diagonals) from every tip of S is added.
+void add_fine_tips(const Surface& S, const std::vector<FineTip>& fine_tips, double apart,
+                   std::vector<GeodesicTip>& tips) {
+  std::vector<char> claimed(fine_tips.size(), 0);
+  for (const GeodesicTip& t : tips) {
+    int best = -1;
+    double bd = std::numeric_limits<double>::infinity();
+    for (size_t f = 0; f < fine_tips.size(); ++f) {
+      const double dd = (S.V.row(t.vertex).transpose() - fine_tips[f].position).norm();
+      if (!claimed[f] && dd < bd) bd = dd, best = int(f);
+    }
+    if (best >= 0) claimed[best] = 1;
+  }
+  const size_t own = tips.size();
+  for (size_t f = 0; f < fine_tips.size(); ++f) {
+    if (claimed[f] || !std::isfinite(fine_tips[f].persistence)) continue;
+    bool near = false;
+    for (size_t q = 0; q < own; ++q)
+      near = near ||
+             (S.V.row(tips[q].vertex).transpose() - fine_tips[f].position).norm() <= apart * S.diag;
+    if (!near) tips.push_back({S.nearest(fine_tips[f].position), fine_tips[f].persistence});
+  }
+}
+
 // A persistent geodesic tip with no leaf near it, inside the region of an end branch,
 // pulls that branch's leaf to the tip's cap: the branch's region may also hold part of
 // the body it hangs from (a thumb beside a fist), which the cap band of extend_leaves
@@ -313,27 +340,7 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   GeodesicTipsOptions gopt;
   gopt.min_persistence = opt.tip_persistence * S.diag;
   std::vector<GeodesicTip> tips = geodesic_tips(S.V, graph, gopt);
-  // Each of the mesh's own tips (most persistent first) claims its nearest fine tip; one
-  // persistent end may peak at another vertex on each mesh (a bust's crown or a horn).
-  std::vector<char> claimed(fine_tips.size(), 0);
-  for (const GeodesicTip& t : tips) {
-    int best = -1;
-    double bd = std::numeric_limits<double>::infinity();
-    for (size_t f = 0; f < fine_tips.size(); ++f) {
-      const double dd = (S.V.row(t.vertex).transpose() - fine_tips[f].position).norm();
-      if (!claimed[f] && dd < bd) bd = dd, best = int(f);
-    }
-    if (best >= 0) claimed[best] = 1;
-  }
-  const size_t own = tips.size();
-  for (size_t f = 0; f < fine_tips.size(); ++f) {
-    if (claimed[f] || !std::isfinite(fine_tips[f].persistence)) continue;
-    bool near = false;
-    for (size_t q = 0; q < own; ++q)
-      near = near || (S.V.row(tips[q].vertex).transpose() - fine_tips[f].position).norm() <=
-                         opt.fine_tip_apart * S.diag;
-    if (!near) tips.push_back({S.nearest(fine_tips[f].position), fine_tips[f].persistence});
-  }
+  add_fine_tips(S, fine_tips, opt.fine_tip_apart, tips);
   std::vector<char> taken(nj, 0);  // leaves that cover a tip
   for (const GeodesicTip& tip : tips) {
     const Eigen::Vector3d p = S.V.row(tip.vertex).transpose();

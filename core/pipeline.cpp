@@ -131,7 +131,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   FitOptions fopt = options.fit;
   fopt.max_joints = options.max_joints;
   std::vector<FineTip> fine;
-  if (options.remesh_proxy && options.fine_tips) {
+  if (options.remesh_proxy && options.fine_tips && fopt.tip_persistence > 0) {  // else unused
     GeodesicTipsOptions gopt;
     gopt.min_persistence = fopt.tip_persistence;  // V has a unit diagonal
     for (const GeodesicTip& t : geodesic_tips(DV, DF, gopt))
