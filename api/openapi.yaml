@@ -338,7 +338,7 @@ components:
       additionalProperties: false
       properties:
         max_influences: {type: integer, minimum: 1, maximum: 8, default: 4, description: joints per vertex}
-        detail: {type: number, minimum: 0, maximum: 1, default: 0.5, description: fewer (0) to more (1) joints}
+        detail: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "fewer (0) to more (1) joints; in the stable extraction the spacing of the joints along end branches, 0.06 x 2^(1 - 2 detail) of the bounding-box diagonal"}
         max_joints: {type: integer, minimum: 0, maximum: 1000, default: 0, description: 0 = no cap}
         fill_holes:
           oneOf: [{type: integer, minimum: 0, maximum: 1000}, {type: boolean}]

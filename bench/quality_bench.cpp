@@ -1,4 +1,4 @@
-// quality_bench [MESH ...] [--extraction stable|qem]
+// quality_bench [MESH ...] [--extraction stable|qem] [--detail X]
 // Issue 3's quality rules measured on each mesh (the tests assert them on the meshes where
 // they hold; this prints them everywhere). Without MESH: the closed meshes of
 // ../shared/meshes, mannequin-devil after hole filling (200 edges). Columns:
@@ -13,6 +13,7 @@
 // Distances are in bounding-box diagonals; "FAIL" marks a broken rule.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -130,8 +131,12 @@ int main(int argc, char** argv) {
       if (a == "--extraction" && i + 1 < argc) {
         mode = argv[++i];
         set_extraction(opt, mode);
+      } else if (a == "--detail" && i + 1 < argc) {
+        opt.detail = std::atof(argv[++i]);
+        validate(opt);
       } else if (a.rfind("--", 0) == 0) {
-        std::fprintf(stderr, "usage: quality_bench [MESH ...] [--extraction stable|qem]\n");
+        std::fprintf(stderr,
+                     "usage: quality_bench [MESH ...] [--extraction stable|qem] [--detail X]\n");
         return 2;
       } else {
         paths.push_back(a);
@@ -146,7 +151,7 @@ int main(int argc, char** argv) {
          {"bull.off", "cactus.off", "camel.off", "cow.off", "dino.off", "elephant.off", "femur.off",
           "hand.off", "homer.off", "knot1.off", "man.off", "mannequin-devil.off"})
       paths.push_back(std::string(MESHRIG_SHARED_DIR) + "/meshes/" + n);
-  std::printf("extraction: %s\n\n", mode.c_str());
+  std::printf("extraction: %s, detail %g\n\n", mode.c_str(), opt.detail);
   std::printf(
       "| mesh | joints | inside (joints / samples) | named (found, worst, beyond) | size "
       "(x0.001, x1000) | Loop x1 (leaves, leaf / joint distance) | same | seconds |\n"

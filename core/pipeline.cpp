@@ -130,6 +130,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   for (Eigen::Index v = 0; v < PV.rows(); ++v) proxy_joint[v] = node_joint[curve.vertex_node[v]];
   FitOptions fopt = options.fit;
   fopt.max_joints = options.max_joints;
+  fopt.chain_spacing *= chain_spacing_scale(options.detail);
   std::vector<FineTip> fine;
   if (options.remesh_proxy && options.fine_tips && fopt.tip_persistence > 0) {  // else unused
     GeodesicTipsOptions gopt;

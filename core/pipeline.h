@@ -1,5 +1,6 @@
 // The rigging pipeline as one call: mesh -> skeleton -> weights, with per-stage timings.
 #pragma once
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,8 +26,16 @@ inline FitOptions stable_fit() {
   return f;
 }
 
+// The band chains' spacing (FitOptions::chain_spacing) at a detail, as a factor: 2 at 0,
+// 1 at the default 0.5, 0.5 at 1 (2^(1 - 2 detail)).
+inline double chain_spacing_scale(double detail) {
+  return std::exp2(1.0 - 2.0 * detail);
+}
+
 struct RigOptions {
-  double detail = 0.5;     // 0..1: fewer joints (0) to more joints and fidelity (1)
+  // 0..1: fewer joints (0) to more joints and fidelity (1): the joint tree's longest
+  // stretch and, in the stable extraction, the band chains' spacing (chain_spacing_scale).
+  double detail = 0.5;
   int max_joints = 0;      // 0: no cap; else the joint tree is simplified to at most this many
   int max_influences = 4;  // joints per vertex in the weights, 1..8
   bool compute_weights = true;

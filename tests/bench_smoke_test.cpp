@@ -120,4 +120,10 @@ TEST(BenchSmoke, QualityBenchPrintsTheRulesInBothModes) {
   auto bad = run(sh_quote(bin.string()) + " " + mesh + " --extraction fast");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("extraction must be"), std::string::npos) << bad.err;
+  auto fine = run(sh_quote(bin.string()) + " " + mesh + " --detail 1");
+  ASSERT_EQ(fine.exit_code, 0) << fine.err;
+  EXPECT_NE(fine.out.find("extraction: stable, detail 1"), std::string::npos) << fine.out;
+  auto out_of_range = run(sh_quote(bin.string()) + " " + mesh + " --detail 2");
+  EXPECT_EQ(out_of_range.exit_code, 2);
+  EXPECT_NE(out_of_range.err.find("detail must be"), std::string::npos) << out_of_range.err;
 }

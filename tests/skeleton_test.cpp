@@ -591,15 +591,29 @@ TEST(Skeleton, QemExtractionSizeIndependent) {
     expect_size_independent(name, "qem");
 }
 
+// detail sets the band chains' spacing in the default extraction (0.12, 0.06 and 0.03
+// diagonals): measured on man 24, 41 and 70 joints; the leaves stay at the named
+// extremities at every detail, and the joints inside.
 TEST(Skeleton, DetailAndMaxJointsTradeJointCount) {
   Mesh m = load("man.off");
+  const std::vector<quality::Extremity> named = quality::named_extremities("man.off", m);
+  const WindingNumber wn(m.V, m.F);
   RigOptions o;
   o.compute_weights = false;
-  o.detail = 0.0;
-  size_t coarse = rig_mesh(m, o).skeleton.joints.size();
-  o.detail = 1.0;
-  size_t fine = rig_mesh(m, o).skeleton.joints.size();
-  EXPECT_LT(coarse, fine);
+  std::vector<size_t> count;
+  for (double detail : {0.0, 0.5, 1.0}) {
+    o.detail = detail;
+    const Skeleton s = rig_mesh(m, o).skeleton;
+    SCOPED_TRACE("detail " + std::to_string(detail));
+    expect_tree(s);
+    const quality::ExtremityCheck c = quality::check_extremities(named, s, diagonal(m.V));
+    EXPECT_TRUE(c.passes()) << c.found() << " of " << c.named.size() << " found, " << c.leaves
+                            << " leaves";
+    EXPECT_EQ(quality::check_inside(wn, s).outside_joints, 0);
+    count.push_back(s.joints.size());
+  }
+  EXPECT_LE(4 * count[0], 3 * count[1]);  // at least a quarter fewer at detail 0
+  EXPECT_GE(3 * count[2], 4 * count[1]);  // at least a third more at detail 1
   o.detail = 0.5;
   o.max_joints = 10;
   Skeleton capped = rig_mesh(m, o).skeleton;
