@@ -20,7 +20,8 @@ EdgeGraph edge_graph(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   return graph;
 }
 
-std::vector<double> shortest_paths(const EdgeGraph& graph, int source, std::vector<int>* previous) {
+std::vector<double> shortest_paths(const EdgeGraph& graph, int source, std::vector<int>* previous,
+                                   const std::vector<char>* blocked) {
   std::vector<double> d(graph.size(), std::numeric_limits<double>::infinity());
   if (previous) previous->assign(graph.size(), -1);
   using Q = std::pair<double, int>;
@@ -32,7 +33,7 @@ std::vector<double> shortest_paths(const EdgeGraph& graph, int source, std::vect
     q.pop();
     if (du > d[u]) continue;
     for (auto [v, l] : graph[u])
-      if (du + l < d[v]) {
+      if (du + l < d[v] && !(blocked && (*blocked)[v])) {
         d[v] = du + l;
         if (previous) (*previous)[v] = u;
         q.push({d[v], v});

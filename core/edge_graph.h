@@ -16,8 +16,9 @@ EdgeGraph edge_graph(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 // Shortest-path distance along edges from `source` to every vertex (infinity where not
 // reached); with `previous`, each vertex's predecessor on its path (-1 for the source and
 // the vertices not reached). Ties go to the vertex of lower index, so results are
-// deterministic.
+// deterministic. With `blocked` (#V, nonzero: not entered), paths avoid those vertices.
 std::vector<double> shortest_paths(const EdgeGraph& graph, int source,
-                                   std::vector<int>* previous = nullptr);
+                                   std::vector<int>* previous = nullptr,
+                                   const std::vector<char>* blocked = nullptr);
 
 }  // namespace meshrig

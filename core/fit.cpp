@@ -318,6 +318,20 @@ void add_fine_tips(const Surface& S, const std::vector<FineTip>& fine_tips, doub
   }
 }
 
+// Whether a bone of the end branch of `leaf` (up to its first joint with other children)
+// passes within `reach` of p.
+bool passes_within(const Work& k, const std::vector<int>& nchild, int leaf,
+                   const Eigen::Vector3d& p, double reach) {
+  for (int x = leaf; k.parent[x] >= 0; x = k.parent[x]) {
+    const Eigen::Vector3d a = k.pos[k.parent[x]], e = k.pos[x] - a;
+    const double t =
+        e.squaredNorm() > 0 ? std::clamp((p - a).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+    if ((a + t * e - p).norm() <= reach) return true;
+    if (nchild[k.parent[x]] != 1) break;
+  }
+  return false;
+}
+
 // A persistent geodesic tip with no leaf near it, inside the region of an end branch,
 // pulls that branch's leaf to the tip's cap: the branch's region may also hold part of
 // the body it hangs from (a thumb beside a fist), which the cap band of extend_leaves
@@ -356,6 +370,10 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
     if (k.parent[j] >= 0)
       while (nchild[j] == 1) j = only[j];
     const bool on_end_branch = k.parent[j] >= 0 && nchild[j] == 0 && !(j < nj && taken[j]);
+    // An end branch whose bones pass within reach of a tip its interior holds (the tube of a
+    // loop cut in two, knot1) already stands for it: pulling its leaf there would cut the
+    // branch short.
+    if (on_end_branch && holder != j && passes_within(k, nchild, j, p, reach)) continue;
     std::vector<int> prev;
     const std::vector<double> d = shortest_paths(graph, tip.vertex, &prev);
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -431,8 +449,43 @@ int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen
 // centroids of the geodesic distance from the leaf's nearest surface vertex, one per
 // chain_spacing of the distance to the branch top's nearest vertex (intrinsic, so the same
 // for any sampling of the same surface).
-void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& w, Work& k,
-                 const FitOptions& opt) {
+// The vertices whose mesh region (vertex_joint) belongs to a subtree of `top` other than the
+// one from its child `first`, leaving out the regions of top's children themselves (the
+// surface around a junction belongs to any of its branches).
+std::vector<char> other_subtrees(const Work& k, const Eigen::VectorXi& vertex_joint, int top,
+                                 int first) {
+  const int n = int(k.pos.size());
+  std::vector<int> branch(n, -2);  // per joint: the child of top it hangs from, -1: none
+  auto branch_of = [&](int j) {
+    std::vector<int> path;
+    int r = -1;
+    for (int x = j;; x = k.parent[x]) {
+      if (branch[x] != -2) {
+        r = branch[x];
+        break;
+      }
+      path.push_back(x);
+      if (k.parent[x] == top) {
+        r = x;
+        break;
+      }
+      if (x == top || k.parent[x] < 0) break;
+    }
+    for (int x : path) branch[x] = r;
+    return r;
+  };
+  std::vector<char> out(vertex_joint.size(), 0);
+  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v) {
+    const int j = vertex_joint[v];
+    if (j < 0 || j >= n || k.parent[j] == top) continue;
+    const int b = branch_of(j);
+    out[v] = b >= 0 && b != first;
+  }
+  return out;
+}
+
+void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& w,
+                 const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
   k.gone.resize(n, 0);
@@ -440,12 +493,26 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
   for (int leaf = 1; leaf < n; ++leaf) {
     if (nchild[leaf] != 0 || k.parent[leaf] < 0 || k.gone[leaf]) continue;
     std::vector<int> old;
-    int top = k.parent[leaf];
-    while (top > 0 && nchild[top] == 1) old.push_back(top), top = k.parent[top];
+    int top = k.parent[leaf], first = leaf;
+    while (top > 0 && nchild[top] == 1) old.push_back(top), first = top, top = k.parent[top];
+    const int source = S.nearest(k.pos[leaf]);
     std::vector<int> prev;
-    const std::vector<double> d = shortest_paths(graph, S.nearest(k.pos[leaf]), &prev);
-    const int top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
-    const double D = d[top_vertex];
+    std::vector<double> d = shortest_paths(graph, source, &prev);
+    int top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
+    double D = d[top_vertex];
+    // A path to the top through the top's other subtrees is found again outside them: from a
+    // leaf at the cut of a loop (knot1) the shorter way can run through the loop's other half.
+    if (std::isfinite(D)) {
+      std::vector<char> blocked = other_subtrees(k, vertex_joint, top, first);
+      blocked[source] = 0;
+      bool through = false;
+      for (int v = top_vertex; v >= 0 && !through; v = prev[v]) through = blocked[v];
+      if (through) {
+        d = shortest_paths(graph, source, &prev, &blocked);
+        top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
+        D = d[top_vertex];
+      }
+    }
     if (!std::isfinite(D)) continue;
     int m = int(std::floor(D / (opt.chain_spacing * S.diag)));
     if (opt.max_joints > 0)  // the replaced joints make room
@@ -648,7 +715,7 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   const EdgeGraph graph = edge_graph(V, F);
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt, fine_tips);
   merge_junctions(S, vertex_joint, k, opt);
-  band_chains(S, graph, inside, k, opt);
+  band_chains(S, graph, inside, vertex_joint, k, opt);
   const std::vector<int> nchild = child_counts(k);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;

@@ -49,7 +49,8 @@ struct FitOptions {
   // end branch whose region holds them to their cap: the mesh within tip_cap (geodesic).
   // A tip held by a junction's or the root's region, or by an end branch whose leaf already
   // covers another tip, gets a new end branch to its cap from the junction (or root) at the
-  // top of the holder's branch.
+  // top of the holder's branch. A tip held by an interior joint of an end branch whose bones
+  // pass within that reach of it moves nothing (the tube of a loop cut in two).
   double tip_persistence = 0.1;
   double tip_cover = 0.3;
   double tip_cover_cap = 0.3;
@@ -64,7 +65,8 @@ struct FitOptions {
   double fine_tip_apart = 0.05;
   // 0: off. Else each end branch's interior joints are replaced by joints at the centroids
   // of the surface bands of the geodesic distance from its leaf, one per chain_spacing
-  // diagonals of that distance (intrinsic, so alike for any sampling of the surface).
+  // diagonals of that distance (intrinsic, so alike for any sampling of the surface). A
+  // shortest path from the leaf through the top's other subtrees is taken again outside them.
   double chain_spacing = 0.0;
   // A band chain ends at the surface vertex nearest the branch's top, or (when > 0) among the
   // vertices within chain_top_radii times that distance of the top, at the one whose

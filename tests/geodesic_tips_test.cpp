@@ -74,4 +74,22 @@ TEST(EdgeGraph, ShortestPathsAndPredecessors) {
   EXPECT_NEAR(d[opposite], 2 * std::sqrt(2.0), 1e-12);  // two edges of length sqrt(2)
   EXPECT_GE(prev[opposite], 0);
   EXPECT_EQ(prev[prev[opposite]], 0);
+  // Blocked vertices are not entered: with all four around the equator but one blocked, the
+  // path to the opposite vertex runs through that one; with all four blocked, there is none.
+  std::vector<char> blocked(V.rows(), 0);
+  int open = -1;
+  for (int v = 1; v < V.rows(); ++v)
+    if (v != opposite) {
+      if (open < 0)
+        open = v;
+      else
+        blocked[v] = 1;
+    }
+  const std::vector<double> around = shortest_paths(edge_graph(V, F), 0, &prev, &blocked);
+  EXPECT_NEAR(around[opposite], 2 * std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(prev[opposite], open);
+  blocked[open] = 1;
+  const std::vector<double> none = shortest_paths(edge_graph(V, F), 0, &prev, &blocked);
+  EXPECT_TRUE(std::isinf(none[opposite]));
+  EXPECT_EQ(prev[opposite], -1);
 }

@@ -2,9 +2,11 @@
 // shared closed meshes, invariance to size and resolution, determinism, the rig command.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <queue>
 #include <set>
@@ -541,6 +543,35 @@ TEST(Skeleton, GenusOneKnotGivesATree) {
   RigResult r = rig_mesh(load("knot1.off"), o);
   expect_tree(r.skeleton);
   EXPECT_GE(r.skeleton.joints.size(), 3u);
+}
+
+// The cut loop still runs all the way round the knot, as read and after one Loop
+// subdivision: every vertex within 0.15 diagonals of a bone (measured 0.103 and 0.091; the
+// tube's mean distance is 0.056). Before session 8, a geodesic tip in the middle of a branch
+// pulled its leaf there, leaving 0.236 of the tube without bones, and after subdivision one
+// band chain took the shorter surface path through the loop's other half (0.253).
+TEST(Skeleton, GenusOneKnotTreeRunsAllRoundTheLoop) {
+  const Mesh m = load("knot1.off");
+  RigOptions o;
+  o.compute_weights = false;
+  for (int levels : {0, 1}) {
+    SCOPED_TRACE(levels ? "Loop x1" : "as read");
+    const Skeleton s = rig_mesh(levels ? quality::subdivided(m, levels) : m, o).skeleton;
+    expect_tree(s);
+    double worst = 0;
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+      const Eigen::Vector3d p = m.V.row(v).transpose();
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Joint& j : s.joints) {
+        if (j.parent < 0) continue;
+        const Eigen::Vector3d a = s.joints[j.parent].position, e = j.position - a;
+        const double t = std::clamp((p - a).dot(e) / std::max(e.squaredNorm(), 1e-300), 0.0, 1.0);
+        nearest = std::min(nearest, (a + t * e - p).norm());
+      }
+      worst = std::max(worst, nearest);
+    }
+    EXPECT_LT(worst, 0.15 * diagonal(m.V));
+  }
 }
 
 TEST(Skeleton, DeterministicBytes) {
