@@ -266,27 +266,28 @@ Eigen::Vector3d band_centroid(const Surface& S, const std::vector<double>& d, in
   return a > 0 ? Eigen::Vector3d(c / a) : Eigen::Vector3d(S.V.row(start).transpose());
 }
 
-// m joints between `top` and `leaf` on the surface bands of d (geodesic distance from a
-// vertex at the leaf's end; prev: its shortest-path tree): joint i (i = 0 next to the leaf)
-// at distance (i + 1) / (m + 1) of top_vertex's (the vertex nearest the top), the band taken
-// from the shortest path there; on the straight line top-leaf where that centroid is not
-// inside.
+// Joints between `top` and `leaf` on the surface bands of d (geodesic distance from a vertex
+// at the leaf's end; prev: its shortest-path tree): joint i (i = 0 next to the leaf) at the
+// centroid of the band of width 2h around distance ts[i], the band taken from the shortest
+// path from top_vertex (the vertex at the top's end); on the straight line leaf-top, at
+// ts[i] over top_vertex's distance, where that centroid is not inside.
 std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& w,
                                          const std::vector<double>& d, const std::vector<int>& prev,
                                          int top_vertex, const Eigen::Vector3d& top,
-                                         const Eigen::Vector3d& leaf, int m) {
+                                         const Eigen::Vector3d& leaf, const std::vector<double>& ts,
+                                         double h) {
   std::vector<int> path = {top_vertex};  // top side ... leaf side
   while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
   const double D = d[path.front()];
   std::vector<char> seen(S.V.rows(), 0);
-  std::vector<Eigen::Vector3d> out(m);
-  for (int i = 0; i < m; ++i) {
-    const double t = D * (i + 1) / (m + 1);
+  std::vector<Eigen::Vector3d> out(ts.size());
+  for (size_t i = 0; i < ts.size(); ++i) {
+    const double t = ts[i];
     int start = path.front();
     for (int v : path)
       if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
-    const Eigen::Vector3d mid = band_centroid(S, d, start, t, 0.5 * D / (m + 1), seen);
-    out[i] = deep_inside(w, mid, S.margin()) ? mid : top + (leaf - top) * (double(m - i) / (m + 1));
+    const Eigen::Vector3d mid = band_centroid(S, d, start, t, h, seen);
+    out[i] = deep_inside(w, mid, S.margin()) ? mid : Eigen::Vector3d(leaf + (top - leaf) * (t / D));
   }
   return out;
 }
@@ -418,8 +419,11 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
       chain.push_back(id);
     }
     recount();
-    const std::vector<Eigen::Vector3d> x =
-        band_joints(S, w, d, prev, S.nearest(k.pos[top]), k.pos[top], k.pos[j], int(chain.size()));
+    const int top_vertex = S.nearest(k.pos[top]), m = int(chain.size());
+    std::vector<double> ts;  // evenly between the tip and the top
+    for (int i = 0; i < m; ++i) ts.push_back(d[top_vertex] * (i + 1) / (m + 1));
+    const std::vector<Eigen::Vector3d> x = band_joints(S, w, d, prev, top_vertex, k.pos[top],
+                                                       k.pos[j], ts, 0.5 * d[top_vertex] / (m + 1));
     for (size_t i = 0; i < chain.size(); ++i) k.pos[chain[i]] = x[i];
   }
 }
@@ -445,10 +449,6 @@ int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen
   return best;
 }
 
-// chain_spacing: each end branch's interior joints are replaced by joints at the band
-// centroids of the geodesic distance from the leaf's nearest surface vertex, one per
-// chain_spacing of the distance to the branch top's nearest vertex (intrinsic, so the same
-// for any sampling of the same surface).
 // The vertices whose mesh region (vertex_joint) belongs to a subtree of `top` other than the
 // one from its child `first`, leaving out the regions of top's children themselves (the
 // surface around a junction belongs to any of its branches).
@@ -484,6 +484,10 @@ std::vector<char> other_subtrees(const Work& k, const Eigen::VectorXi& vertex_jo
   return out;
 }
 
+// chain_spacing: each end branch's interior joints are replaced by joints at the band
+// centroids of the geodesic distance from the leaf's nearest surface vertex, at multiples of
+// chain_spacing up to chain_top_gap spacings short of the branch top (intrinsic, so the same
+// for any sampling of the same surface).
 void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& w,
                  const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.chain_spacing > 0)) return;
@@ -514,12 +518,18 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
       }
     }
     if (!std::isfinite(D)) continue;
-    int m = int(std::floor(D / (opt.chain_spacing * S.diag)));
+    // At chain_spacing, 2 chain_spacing, ... from the leaf (the leaf's end moves little with
+    // the sampling; the top, a junction, more), the last at least chain_top_gap spacings
+    // short of the top.
+    const double step = opt.chain_spacing * S.diag;
+    int m = std::max(0, int(std::floor(D / step - opt.chain_top_gap)));
     if (opt.max_joints > 0)  // the replaced joints make room
       m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
     for (int o : old) k.gone[o] = 1;
+    std::vector<double> ts;
+    for (int i = 0; i < m; ++i) ts.push_back(step * (i + 1));
     const std::vector<Eigen::Vector3d> x =
-        band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], m);
+        band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], ts, 0.5 * step);
     int parent = top;
     const double min_bone = opt.min_bone * S.diag;
     for (int i = m - 1; i >= 0; --i) {  // from the top down; none by the joint above or the leaf
@@ -690,6 +700,7 @@ void validate(const FitOptions& o) {
   auto bad = [](const std::string& what) { throw Error(ErrorCode::invalid_options, what); };
   if (!(o.chain_spacing == 0 || (o.chain_spacing >= 0.01 && o.chain_spacing <= 1)))
     bad("chain_spacing must be 0 (off) or in 0.01..1");
+  if (!(o.chain_top_gap >= 0 && o.chain_top_gap <= 1)) bad("chain_top_gap must be in 0..1");
   if (!(o.junction_merge_radii == 0 ||
         (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
     bad("junction_merge_radii must be 0 (off) or in 0.1..5");

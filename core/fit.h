@@ -64,10 +64,12 @@ struct FitOptions {
   // added to them.
   double fine_tip_apart = 0.05;
   // 0: off. Else each end branch's interior joints are replaced by joints at the centroids
-  // of the surface bands of the geodesic distance from its leaf, one per chain_spacing
-  // diagonals of that distance (intrinsic, so alike for any sampling of the surface). A
+  // of the surface bands of the geodesic distance from its leaf, at chain_spacing,
+  // 2 chain_spacing, ... diagonals of it (intrinsic, so alike for any sampling of the
+  // surface), the last at least chain_top_gap spacings short of the branch's top. A
   // shortest path from the leaf through the top's other subtrees is taken again outside them.
   double chain_spacing = 0.0;
+  double chain_top_gap = 0.1;
   // A band chain ends at the surface vertex nearest the branch's top, or (when > 0) among the
   // vertices within chain_top_radii times that distance of the top, at the one whose
   // geodesic distance from the leaf is nearest the area-weighted mean of theirs: the nearest

@@ -326,25 +326,29 @@ TEST(Skeleton, EveryBoneHasLength) {
   }
 }
 
-// Issue 3's resolution rule at the defaults, on homer. It failed with the qem extraction
-// (the default until session 7): 5 leaves instead of 6 after one Loop subdivision (a second
-// leaf at one hand), leaves 0.095 and joints 0.125 diagonals apart, since the curve
-// skeleton's junctions and root differ between the two QEM proxies. With the stable
-// extraction: the same 5 leaves, leaves 0.021 and joints 0.027 apart (man and elephant:
-// StableExtractionKeepsLeavesUnderSubdivision).
+// Issue 3's resolution rule at the defaults, on homer, cactus and femur. On homer it failed
+// with the qem extraction (the default until session 7): 5 leaves instead of 6 after one
+// Loop subdivision (a second leaf at one hand), leaves 0.095 and joints 0.125 diagonals
+// apart, since the curve skeleton's junctions and root differ between the two QEM proxies.
+// With the stable extraction: the same 5 leaves, leaves 0.021 and joints 0.021 apart (man
+// and elephant: StableExtractionKeepsLeavesUnderSubdivision). Cactus (0.015) and femur
+// (0.022) pass since session 8's band chains count from the leaf: spread evenly between
+// leaf and top, a junction moving 0.02 moved the whole chain (0.032 and 0.040).
 TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
-  Mesh m = load("homer.off");
-  const Mesh sub = quality::subdivided(m, 1);
   RigOptions o;
   o.compute_weights = false;
-  const Skeleton& a = rig_of("homer.off").skeleton;
-  Skeleton b = rig_mesh(sub, o).skeleton;
-  const double diag = diagonal(m.V);
-  std::vector<int> la = leaves(a), lb = leaves(b);
-  EXPECT_EQ(la.size(), lb.size());
-  EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
-            0.03 * diag);
-  EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
+  for (const char* name : {"homer.off", "cactus.off", "femur.off"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = load(name);
+    const Skeleton a = rig_mesh(m, o).skeleton;
+    const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
+    const double diag = diagonal(m.V);
+    std::vector<int> la = leaves(a), lb = leaves(b);
+    EXPECT_EQ(la.size(), lb.size());
+    EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+              0.03 * diag);
+    EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
+  }
 }
 
 // A measured alternative (the qem fit with RigOptions::remesh_proxy and the fixed Laplacian):
@@ -380,7 +384,7 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
 // band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man
 // and homer, and after one Loop subdivision the same number of leaves within 0.03
 // diagonals (measured: man 0.011, homer 0.021, elephant 0.012) and all joints within issue
-// 3's 0.03 (man 0.022, homer 0.027, elephant 0.020).
+// 3's 0.03 (man 0.022, homer 0.021, elephant 0.022).
 // Elephant's tail is lost in this mode (README).
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
