@@ -270,7 +270,7 @@ Eigen::Vector3d band_centroid(const Surface& S, const std::vector<double>& d, in
 // at the leaf's end; prev: its shortest-path tree): joint i (i = 0 next to the leaf) at the
 // centroid of the band of width 2h around distance ts[i], the band taken from the shortest
 // path from top_vertex (the vertex at the top's end); on the straight line leaf-top, at
-// ts[i] over top_vertex's distance, where that centroid is not inside.
+// ts[i] over top_vertex's distance (evenly when that is 0), where that centroid is not inside.
 std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& w,
                                          const std::vector<double>& d, const std::vector<int>& prev,
                                          int top_vertex, const Eigen::Vector3d& top,
@@ -287,7 +287,8 @@ std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& 
     for (int v : path)
       if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
     const Eigen::Vector3d mid = band_centroid(S, d, start, t, h, seen);
-    out[i] = deep_inside(w, mid, S.margin()) ? mid : Eigen::Vector3d(leaf + (top - leaf) * (t / D));
+    const double f = D > 0 && std::isfinite(D) ? std::min(t / D, 1.0) : (i + 1.0) / (ts.size() + 1);
+    out[i] = deep_inside(w, mid, S.margin()) ? mid : Eigen::Vector3d(leaf + f * (top - leaf));
   }
   return out;
 }
