@@ -122,15 +122,11 @@ JobOptions parse_options(const json& j, const JobOptions& base) {
       if (a != "y" && a != "z") bad("options.up_axis must be \"y\" or \"z\"");
       o.up_axis = a;
     } else if (k == "extraction") {
-      std::string m = v.is_string() ? v.get<std::string>() : "";
-      try {
-        RigOptions probe;  // the core knows the modes
-        set_extraction(probe, m);
+      try {  // the core knows the modes and reads "default", qem's name until session 7
+        o.extraction = extraction_name(v.is_string() ? v.get<std::string>() : "");
       } catch (const Error&) {
         bad("options.extraction must be \"stable\" or \"qem\", got " + v.dump());
       }
-      if (m == "default") m = "qem";  // its name until session 7 (stored jobs, old clients)
-      o.extraction = m;
     } else if (k == "outputs") {
       if (!v.is_array() || v.empty()) bad("options.outputs must be a non-empty array of output names");
       std::vector<std::string> want;

@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if (a == "--extraction" && i + 1 < argc) {
-        mode = argv[++i];
+        mode = extraction_name(argv[++i]);
         set_extraction(opt, mode);
       } else if (a == "--detail" && i + 1 < argc) {
         opt.detail = std::atof(argv[++i]);

@@ -1,11 +1,21 @@
 // Closest points on a triangle mesh: an axis-aligned bounding-box tree over its triangles.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include <Eigen/Core>
 
 namespace meshrig {
+
+// The distance from p to the segment a-b.
+inline double segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b) {
+  const Eigen::Vector3d e = b - a;
+  const double ee = e.squaredNorm();
+  const double t = ee > 0 ? std::clamp((p - a).dot(e) / ee, 0.0, 1.0) : 0.0;
+  return (a + t * e - p).norm();
+}
 
 // The closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5).
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,

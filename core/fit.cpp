@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/closest_point.h"
 #include "core/edge_graph.h"
 #include "core/error.h"
 #include "core/geodesic_tips.h"
@@ -325,10 +326,7 @@ void add_fine_tips(const Surface& S, const std::vector<FineTip>& fine_tips, doub
 bool passes_within(const Work& k, const std::vector<int>& nchild, int leaf,
                    const Eigen::Vector3d& p, double reach) {
   for (int x = leaf; k.parent[x] >= 0; x = k.parent[x]) {
-    const Eigen::Vector3d a = k.pos[k.parent[x]], e = k.pos[x] - a;
-    const double t =
-        e.squaredNorm() > 0 ? std::clamp((p - a).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
-    if ((a + t * e - p).norm() <= reach) return true;
+    if (segment_distance(p, k.pos[k.parent[x]], k.pos[x]) <= reach) return true;
     if (nchild[k.parent[x]] != 1) break;
   }
   return false;
@@ -450,14 +448,11 @@ int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen
   return best;
 }
 
-// The vertices whose mesh region (vertex_joint) belongs to a subtree of `top` other than the
-// one from its child `first`, leaving out the regions of top's children themselves (the
-// surface around a junction belongs to any of its branches).
-std::vector<char> other_subtrees(const Work& k, const Eigen::VectorXi& vertex_joint, int top,
-                                 int first) {
+// Per joint: the child of `top` whose subtree holds it (-1: none, the joint is not below top).
+std::vector<int> subtree_below(const Work& k, int top) {
   const int n = int(k.pos.size());
-  std::vector<int> branch(n, -2);  // per joint: the child of top it hangs from, -1: none
-  auto branch_of = [&](int j) {
+  std::vector<int> branch(n, -2);  // -2: not known yet
+  for (int j = 0; j < n; ++j) {
     std::vector<int> path;
     int r = -1;
     for (int x = j;; x = k.parent[x]) {
@@ -473,16 +468,8 @@ std::vector<char> other_subtrees(const Work& k, const Eigen::VectorXi& vertex_jo
       if (x == top || k.parent[x] < 0) break;
     }
     for (int x : path) branch[x] = r;
-    return r;
-  };
-  std::vector<char> out(vertex_joint.size(), 0);
-  for (Eigen::Index v = 0; v < vertex_joint.size(); ++v) {
-    const int j = vertex_joint[v];
-    if (j < 0 || j >= n || k.parent[j] == top) continue;
-    const int b = branch_of(j);
-    out[v] = b >= 0 && b != first;
   }
-  return out;
+  return branch;
 }
 
 // chain_spacing: each end branch's interior joints are replaced by joints at the band
@@ -505,14 +492,22 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
     std::vector<double> d = shortest_paths(graph, source, &prev);
     int top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
     double D = d[top_vertex];
-    // A path to the top through the top's other subtrees is found again outside them: from a
-    // leaf at the cut of a loop (knot1) the shorter way can run through the loop's other half.
+    // A path to the top through the mesh regions of the top's other subtrees (but those of
+    // top's children: the surface around a junction belongs to any of its branches) is found
+    // again outside them: from a leaf at the cut of a loop (knot1) the shorter way can run
+    // through the loop's other half.
     if (std::isfinite(D)) {
-      std::vector<char> blocked = other_subtrees(k, vertex_joint, top, first);
-      blocked[source] = 0;
+      const std::vector<int> below = subtree_below(k, top);
+      auto elsewhere = [&](int v) {
+        const int j = vertex_joint[v];
+        return v != source && j >= 0 && j < int(below.size()) && k.parent[j] != top &&
+               below[j] >= 0 && below[j] != first;
+      };
       bool through = false;
-      for (int v = top_vertex; v >= 0 && !through; v = prev[v]) through = blocked[v];
+      for (int v = top_vertex; v >= 0 && !through; v = prev[v]) through = elsewhere(v);
       if (through) {
+        std::vector<char> blocked(S.V.rows());
+        for (int v = 0; v < S.V.rows(); ++v) blocked[v] = elsewhere(v);
         d = shortest_paths(graph, source, &prev, &blocked);
         top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
         D = d[top_vertex];

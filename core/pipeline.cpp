@@ -30,11 +30,15 @@ void validate(const RigOptions& o) {
   validate(o.fit);
 }
 
+std::string extraction_name(const std::string& mode) {
+  if (mode == "stable") return mode;
+  if (mode == "qem" || mode == "default") return "qem";
+  throw Error(ErrorCode::invalid_options,
+              "extraction must be \"stable\" or \"qem\", got \"" + mode + "\"");
+}
+
 void set_extraction(RigOptions& o, const std::string& mode) {
-  const bool stable = mode == "stable";
-  if (!stable && mode != "qem" && mode != "default")
-    throw Error(ErrorCode::invalid_options,
-                "extraction must be \"stable\" or \"qem\", got \"" + mode + "\"");
+  const bool stable = extraction_name(mode) == "stable";
   o.remesh_proxy = stable;
   o.contraction_laplacian =
       stable ? ContractionLaplacian::intrinsic_delaunay : ContractionLaplacian::cotangent;

@@ -67,6 +67,10 @@ struct RigOptions {
 // sets; throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);
 
+// The mode's current name: "stable" or "qem" (for "qem" and its old name "default");
+// throws invalid_options for another name.
+std::string extraction_name(const std::string& mode);
+
 struct RigResult {
   Skeleton skeleton;
   SkinWeights weights;                                        // empty when compute_weights is false

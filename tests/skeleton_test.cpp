@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "core/closest_point.h"
 #include "core/contraction.h"
 #include "core/decimate.h"
 #include "core/error.h"
@@ -340,7 +341,7 @@ TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
   for (const char* name : {"homer.off", "cactus.off", "femur.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load(name);
-    const Skeleton a = rig_mesh(m, o).skeleton;
+    const Skeleton& a = rig_of(name).skeleton;
     const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
     const double diag = diagonal(m.V);
     std::vector<int> la = leaves(a), lb = leaves(b);
@@ -566,12 +567,9 @@ TEST(Skeleton, GenusOneKnotTreeRunsAllRoundTheLoop) {
     for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
       const Eigen::Vector3d p = m.V.row(v).transpose();
       double nearest = std::numeric_limits<double>::infinity();
-      for (const Joint& j : s.joints) {
-        if (j.parent < 0) continue;
-        const Eigen::Vector3d a = s.joints[j.parent].position, e = j.position - a;
-        const double t = std::clamp((p - a).dot(e) / std::max(e.squaredNorm(), 1e-300), 0.0, 1.0);
-        nearest = std::min(nearest, (a + t * e - p).norm());
-      }
+      for (const Joint& j : s.joints)
+        if (j.parent >= 0)
+          nearest = std::min(nearest, segment_distance(p, s.joints[j.parent].position, j.position));
       worst = std::max(worst, nearest);
     }
     EXPECT_LT(worst, 0.15 * diagonal(m.V));
@@ -627,11 +625,10 @@ TEST(Skeleton, QemExtractionSizeIndependent) {
 }
 
 // detail sets the band chains' spacing in the default extraction (0.12, 0.06 and 0.03
-// diagonals): measured on man 24, 41 and 70 joints; the leaves stay at the named
+// diagonals): measured on man 27, 42 and 69 joints; the leaves stay at the named
 // extremities at every detail, and the joints inside.
 TEST(Skeleton, DetailAndMaxJointsTradeJointCount) {
   Mesh m = load("man.off");
-  const std::vector<quality::Extremity> named = quality::named_extremities("man.off", m);
   const WindingNumber wn(m.V, m.F);
   RigOptions o;
   o.compute_weights = false;
@@ -641,9 +638,7 @@ TEST(Skeleton, DetailAndMaxJointsTradeJointCount) {
     const Skeleton s = rig_mesh(m, o).skeleton;
     SCOPED_TRACE("detail " + std::to_string(detail));
     expect_tree(s);
-    const quality::ExtremityCheck c = quality::check_extremities(named, s, diagonal(m.V));
-    EXPECT_TRUE(c.passes()) << c.found() << " of " << c.named.size() << " found, " << c.leaves
-                            << " leaves";
+    quality::expect_extremities("man.off", m, s);
     EXPECT_EQ(quality::check_inside(wn, s).outside_joints, 0);
     count.push_back(s.joints.size());
   }
@@ -654,6 +649,14 @@ TEST(Skeleton, DetailAndMaxJointsTradeJointCount) {
   Skeleton capped = rig_mesh(m, o).skeleton;
   expect_tree(capped);
   EXPECT_LE(capped.joints.size(), 10u);
+}
+
+// The modes' current names; "default", qem's name until session 7, is read as "qem".
+TEST(Skeleton, ExtractionNames) {
+  EXPECT_EQ(extraction_name("stable"), "stable");
+  EXPECT_EQ(extraction_name("qem"), "qem");
+  EXPECT_EQ(extraction_name("default"), "qem");
+  EXPECT_THROW(extraction_name("fast"), Error);
 }
 
 TEST(Skeleton, RejectsBadOptions) {
