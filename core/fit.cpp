@@ -3,9 +3,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <numeric>
 #include <queue>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "core/error.h"
 #include "core/geodesic_tips.h"
 #include "core/point_grid.h"
+#include "core/union_find.h"
 #include "core/winding_number.h"
 
 namespace meshrig {
@@ -267,6 +269,21 @@ Eigen::Vector3d band_centroid(const Surface& S, const std::vector<double>& d, in
   return a > 0 ? Eigen::Vector3d(c / a) : Eigen::Vector3d(S.V.row(start).transpose());
 }
 
+// The shortest path from v back to the source of prev (v first).
+std::vector<int> path_to_source(const std::vector<int>& prev, int v) {
+  std::vector<int> path = {v};
+  while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
+  return path;
+}
+
+// The vertex of `path` whose distance d is nearest t (the first such).
+int nearest_on_path(const std::vector<int>& path, const std::vector<double>& d, double t) {
+  int best = path.front();
+  for (int v : path)
+    if (std::abs(d[v] - t) < std::abs(d[best] - t)) best = v;
+  return best;
+}
+
 // Joints between `top` and `leaf` on the surface bands of d (geodesic distance from a vertex
 // at the leaf's end; prev: its shortest-path tree): joint i (i = 0 next to the leaf) at the
 // centroid of the band of width 2h around distance ts[i], the band taken from the shortest
@@ -277,17 +294,13 @@ std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& 
                                          int top_vertex, const Eigen::Vector3d& top,
                                          const Eigen::Vector3d& leaf, const std::vector<double>& ts,
                                          double h) {
-  std::vector<int> path = {top_vertex};  // top side ... leaf side
-  while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
+  const std::vector<int> path = path_to_source(prev, top_vertex);
   const double D = d[path.front()];
   std::vector<char> seen(S.V.rows(), 0);
   std::vector<Eigen::Vector3d> out(ts.size());
   for (size_t i = 0; i < ts.size(); ++i) {
     const double t = ts[i];
-    int start = path.front();
-    for (int v : path)
-      if (std::abs(d[v] - t) < std::abs(d[start] - t)) start = v;
-    const Eigen::Vector3d mid = band_centroid(S, d, start, t, h, seen);
+    const Eigen::Vector3d mid = band_centroid(S, d, nearest_on_path(path, d, t), t, h, seen);
     const double f = D > 0 && std::isfinite(D) ? std::min(t / D, 1.0) : (i + 1.0) / (ts.size() + 1);
     out[i] = deep_inside(w, mid, S.margin()) ? mid : Eigen::Vector3d(leaf + f * (top - leaf));
   }
@@ -514,16 +527,32 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
       }
     }
     if (!std::isfinite(D)) continue;
+    const double step = opt.chain_spacing * S.diag;
+    bool anchor = false;
+    if (opt.chain_top_anchor > 0) {
+      // The distance (up to D) whose band centroid comes nearest the top joint.
+      const std::vector<int> path = path_to_source(prev, top_vertex);
+      std::vector<char> seen(S.V.rows(), 0);
+      double nearest = std::numeric_limits<double>::infinity(), at = D;
+      for (int i = 1; 0.25 * step * i <= D; ++i) {
+        const double t = 0.25 * step * i;
+        const Eigen::Vector3d c =
+            band_centroid(S, d, nearest_on_path(path, d, t), t, 0.5 * step, seen);
+        const double e = (c - k.pos[top]).norm();
+        if (e < nearest) nearest = e, at = t;
+      }
+      D = at;
+      anchor = nearest > opt.chain_top_anchor * step;
+    }
     // At chain_spacing, 2 chain_spacing, ... from the leaf (the leaf's end moves little with
     // the sampling; the top, a junction, more), the last at least chain_top_gap spacings
     // short of the top.
-    const double step = opt.chain_spacing * S.diag;
-    int m = std::max(0, int(std::floor(D / step - opt.chain_top_gap)));
+    int m = std::max(0, int(std::floor(D / step - opt.chain_top_gap))) + (anchor ? 1 : 0);
     if (opt.max_joints > 0)  // the replaced joints make room
       m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
     for (int o : old) k.gone[o] = 1;
     std::vector<double> ts;
-    for (int i = 0; i < m; ++i) ts.push_back(step * (i + 1));
+    for (int i = 0; i < m; ++i) ts.push_back(anchor && i == m - 1 ? D : step * (i + 1));
     const std::vector<Eigen::Vector3d> x =
         band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], ts, 0.5 * step);
     int parent = top;
@@ -576,6 +605,136 @@ void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work
       for (int j : between) k.gone[j] = 1;
       changed = true;
     }
+  }
+}
+
+// Per joint: its bones' other ends (children, then the parent), without gone joints.
+std::vector<std::vector<int>> bone_neighbours(const Work& k) {
+  std::vector<std::vector<int>> nb(k.pos.size());
+  for (size_t j = 0; j < k.pos.size(); ++j)
+    if (k.parent[j] >= 0 && !(j < k.gone.size() && k.gone[j])) nb[k.parent[j]].push_back(int(j));
+  for (size_t j = 0; j < k.pos.size(); ++j)
+    if (k.parent[j] >= 0 && !(j < k.gone.size() && k.gone[j])) nb[j].push_back(k.parent[j]);
+  return nb;
+}
+
+// The leaf nearest `from` along the bones, through its neighbour `first` (-1: none).
+int nearest_leaf(const Work& k, const std::vector<std::vector<int>>& nb, int from, int first) {
+  struct Step {
+    int joint, back;
+    double length;
+  };
+  std::vector<Step> queue = {{first, from, (k.pos[first] - k.pos[from]).norm()}};
+  int best = -1;
+  double best_length = std::numeric_limits<double>::infinity();
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const Step s = queue[q];
+    if (nb[s.joint].size() == 1) {
+      if (s.length < best_length) best_length = s.length, best = s.joint;
+      continue;
+    }
+    for (int x : nb[s.joint])
+      if (x != s.back) queue.push_back({x, s.joint, s.length + (k.pos[x] - k.pos[s.joint]).norm()});
+  }
+  return best;
+}
+
+// The vertex where the front of d (growing from its source) first separates the given
+// vertices: sweeping from the farthest vertex down, the one at which they all join (-1: never).
+int saddle_vertex(const Surface& S, const std::vector<double>& d, const std::vector<int>& ends) {
+  const int nv = int(S.V.rows());
+  std::vector<int> order(nv);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return d[a] > d[b]; });
+  UnionFind sets(nv);
+  std::vector<char> in(nv, 0);
+  for (int v : order) {
+    if (!std::isfinite(d[v])) continue;
+    in[v] = 1;
+    for (int u : S.nb[v])
+      if (in[u]) sets.unite(u, v);
+    bool joined = true;
+    for (int e : ends) joined = joined && in[e] && sets.find(e) == sets.find(ends.front());
+    if (joined) return v;
+  }
+  return -1;
+}
+
+// junction_saddle_width: each junction moves to the mean of its branches' saddle bands
+// (FitOptions), when that is inside the mesh.
+void junction_saddles(const Surface& S, const EdgeGraph& graph, const WindingNumber& w, Work& k,
+                      const FitOptions& opt) {
+  if (!(opt.junction_saddle_width > 0)) return;
+  const int n = int(k.pos.size());
+  k.gone.resize(n, 0);
+  const std::vector<std::vector<int>> nb = bone_neighbours(k);
+  std::vector<std::vector<double>> dist(n);  // per leaf, when needed
+  std::vector<char> seen(S.V.rows(), 0);
+  std::vector<std::pair<int, Eigen::Vector3d>> moves;
+  for (int J = 0; J < n; ++J) {
+    if (k.gone[J] || nb[J].size() < 3) continue;
+    std::vector<int> leaf;
+    for (int first : nb[J]) leaf.push_back(nearest_leaf(k, nb, J, first));
+    if (std::count(leaf.begin(), leaf.end(), -1) > 0) continue;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    size_t found = 0;
+    for (size_t i = 0; i < leaf.size(); ++i) {
+      if (dist[leaf[i]].empty()) dist[leaf[i]] = shortest_paths(graph, S.nearest(k.pos[leaf[i]]));
+      const std::vector<double>& d = dist[leaf[i]];
+      std::vector<int> ends;
+      for (size_t o = 0; o < leaf.size(); ++o)
+        if (o != i) ends.push_back(S.nearest(k.pos[leaf[o]]));
+      const int saddle = saddle_vertex(S, d, ends);
+      if (saddle < 0) break;
+      sum += band_centroid(S, d, saddle, d[saddle], opt.junction_saddle_width * S.diag, seen);
+      ++found;
+    }
+    if (found < leaf.size()) continue;
+    const Eigen::Vector3d p = sum / double(found);
+    if (deep_inside(w, p, S.margin())) moves.push_back({J, p});
+  }
+  for (const auto& [j, p] : moves) k.pos[j] = p;
+}
+
+// inner_resample: an inner branch's interior joints replaced by joints evenly along its
+// bones, round(length / chain_spacing) - 1 of them.
+void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
+  if (!opt.inner_resample || !(opt.chain_spacing > 0)) return;
+  const int n = int(k.pos.size());
+  k.gone.resize(n, 0);
+  const std::vector<int> nchild = child_counts(k);
+  const double step = opt.chain_spacing * S.diag;
+  for (int b = 0; b < n; ++b) {
+    if (k.gone[b] || k.parent[b] < 0 || nchild[b] < 2) continue;
+    std::vector<Eigen::Vector3d> line = {k.pos[b]};  // b up to the junction a
+    std::vector<int> old;
+    int a = k.parent[b];
+    while (k.parent[a] >= 0 && nchild[a] == 1)
+      old.push_back(a), line.push_back(k.pos[a]), a = k.parent[a];
+    line.push_back(k.pos[a]);
+    if (nchild[a] < 2 && k.parent[a] >= 0) continue;
+    std::reverse(line.begin(), line.end());  // a down to b
+    std::vector<double> at = {0.0};          // length along the line at each point
+    for (size_t i = 1; i < line.size(); ++i)
+      at.push_back(at.back() + (line[i] - line[i - 1]).norm());
+    const double length = at.back();
+    int m = std::max(0, int(std::floor(length / step + 0.5)) - 1);
+    if (opt.max_joints > 0)  // the replaced joints make room
+      m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
+    for (int o : old) k.gone[o] = 1;
+    int parent = a;
+    size_t seg = 1;
+    for (int i = 1; i <= m; ++i) {
+      const double s = length * i / (m + 1);
+      while (seg + 1 < line.size() && at[seg] < s) ++seg;
+      const double l = at[seg] - at[seg - 1];
+      const double f = l > 0 ? (s - at[seg - 1]) / l : 0.0;
+      k.pos.push_back(line[seg - 1] + f * (line[seg] - line[seg - 1]));
+      k.parent.push_back(parent);
+      k.gone.push_back(0);
+      parent = int(k.pos.size()) - 1;
+    }
+    k.parent[b] = parent;
   }
 }
 
@@ -700,6 +859,11 @@ void validate(const FitOptions& o) {
   if (!(o.junction_merge_radii == 0 ||
         (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
     bad("junction_merge_radii must be 0 (off) or in 0.1..5");
+  if (!(o.junction_saddle_width == 0 ||
+        (o.junction_saddle_width >= 0.001 && o.junction_saddle_width <= 0.1)))
+    bad("junction_saddle_width must be 0 (off) or in 0.001..0.1");
+  if (!(o.chain_top_anchor >= 0 && o.chain_top_anchor <= 2))
+    bad("chain_top_anchor must be in 0..2");
   if (!(o.split_reach == 0 || (o.split_reach >= 0.1 && o.split_reach <= 10)))
     bad("split_reach must be 0 (off) or in 0.1..10");
   if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
@@ -722,7 +886,9 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   const EdgeGraph graph = edge_graph(V, F);
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt, fine_tips);
   merge_junctions(S, vertex_joint, k, opt);
+  junction_saddles(S, graph, inside, k, opt);
   band_chains(S, graph, inside, vertex_joint, k, opt);
+  resample_inner(S, k, opt);
   const std::vector<int> nchild = child_counts(k);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;

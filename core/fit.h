@@ -81,6 +81,20 @@ struct FitOptions {
   // Measured (length / radius): man's shoulder junctions 0.87, homer's 0.70, elephant's head
   // junctions 1.01-1.14, camel's 1.16 and more.
   double junction_merge_radii = 0.0;
+  // 0: off. Else each junction (a joint of three or more bones) moves to the mean, over its
+  // branches, of the centroid of the surface band (this wide, in diagonals) at the saddle of
+  // the geodesic distance from the branch's leaf nearest the junction: where the front from
+  // that leaf first separates the leaves of two other branches. Intrinsic, so alike for any
+  // sampling of the surface, unlike where contraction and surgery left the junction.
+  double junction_saddle_width = 0.0;
+  // 0: off. Else a band chain ends at the band (scanned in quarter spacings) whose centroid
+  // comes nearest the branch's top joint, with a joint there when that centroid is farther
+  // than this many spacings from the top (a hip beside a pelvis junction): the last joint
+  // then comes and goes with the sampling next to that one, not next to the junction.
+  double chain_top_anchor = 0.0;
+  // With chain_spacing > 0: the interior joints of each inner branch (junction to junction)
+  // are replaced by round(length / chain_spacing) - 1 joints evenly along its bones.
+  bool inner_resample = false;
   // 0: off. Else a joint added where a bone leaves the mesh must lie within this many bone
   // lengths of the bone's point farthest out (the cross-section middle found from the
   // surface can be far off the bone: from a crotch it is up in the pelvis).
@@ -90,8 +104,9 @@ struct FitOptions {
 };
 
 // Checks the options that the pipeline's modes set; throws Error(invalid_options) naming
-// the bad one: chain_spacing 0 or 0.01..1, junction_merge_radii 0 or 0.1..5, split_reach 0
-// or 0.1..10, min_bone 0.0001..0.05, medial_reach 0 or 0.01..1.
+// the bad one: chain_spacing 0 or 0.01..1, junction_merge_radii 0 or 0.1..5,
+// junction_saddle_width 0 or 0.001..0.1, chain_top_anchor 0..2, split_reach 0 or 0.1..10,
+// min_bone 0.0001..0.05, medial_reach 0 or 0.01..1.
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

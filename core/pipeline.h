@@ -14,12 +14,17 @@
 namespace meshrig {
 
 // The fit rules of the stable extraction (the default; see set_extraction): band chains
-// (chain_spacing 0.06), junction clusters (junction_merge_radii 0.95), split_reach 0.5,
-// min_bone 0.015 and medial_reach 0.05. FitOptions' own defaults are the qem extraction's.
+// (chain_spacing 0.06) ending at the band nearest their top (chain_top_anchor 0.3), junction
+// clusters (junction_merge_radii 0.95) at their saddle bands (junction_saddle_width 0.01),
+// inner branches resampled (inner_resample), split_reach 0.5, min_bone 0.015 and
+// medial_reach 0.05. FitOptions' own defaults are the qem extraction's.
 inline FitOptions stable_fit() {
   FitOptions f;
   f.chain_spacing = 0.06;
   f.junction_merge_radii = 0.95;
+  f.junction_saddle_width = 0.01;
+  f.chain_top_anchor = 0.3;
+  f.inner_resample = true;
   f.split_reach = 0.5;
   f.min_bone = 0.015;
   f.medial_reach = 0.05;

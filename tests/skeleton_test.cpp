@@ -334,11 +334,14 @@ TEST(Skeleton, EveryBoneHasLength) {
 // With the stable extraction: the same 5 leaves, leaves 0.021 and joints 0.021 apart (man
 // and elephant: StableExtractionKeepsLeavesUnderSubdivision). Cactus (0.015) and femur
 // (0.022) pass since session 8's band chains count from the leaf: spread evenly between
-// leaf and top, a junction moving 0.02 moved the whole chain (0.032 and 0.040).
+// leaf and top, a junction moving 0.02 moved the whole chain (0.032 and 0.040). Dino
+// (0.028) passes since session 9's junctions at their saddle bands, chain tops at the band
+// nearest the junction and resampled inner branches (0.050 before: its chest junction moved
+// 0.046, an inner branch's joint came and went).
 TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
   RigOptions o;
   o.compute_weights = false;
-  for (const char* name : {"homer.off", "cactus.off", "femur.off"}) {
+  for (const char* name : {"homer.off", "cactus.off", "femur.off", "dino.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load(name);
     const Skeleton& a = rig_of(name).skeleton;
@@ -349,6 +352,52 @@ TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
     EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
               0.03 * diag);
     EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
+  }
+}
+
+// FitOptions::junction_saddle_width (stable mode): a junction sits at the mean of its
+// branches' saddle bands of the geodesic distance from their leaves, not where contraction
+// left it, so after one Loop subdivision each junction (three or more bones) has one of the
+// same degree within 0.02 diagonals (measured: man 0.015, elephant 0.009, dino and homer
+// 0.006, cactus 0.003; before, dino's chest junction moved 0.046 and the fist's 0.055).
+TEST(Skeleton, JunctionsAtTheirSaddlesUnderSubdivision) {
+  RigOptions o;
+  o.compute_weights = false;
+  auto junctions = [](const Skeleton& s) {
+    std::vector<int> degree(s.joints.size(), 0);
+    for (const Joint& j : s.joints)
+      if (j.parent >= 0) ++degree[j.parent], ++degree[&j - s.joints.data()];
+    std::vector<std::pair<int, Eigen::Vector3d>> out;
+    for (size_t j = 0; j < s.joints.size(); ++j)
+      if (degree[j] >= 3) out.push_back({degree[j], s.joints[j].position});
+    return out;
+  };
+  for (const char* name : {"man.off", "homer.off", "elephant.off", "dino.off", "cactus.off"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = load(name);
+    const auto a = junctions(rig_of(name).skeleton);
+    const auto b = junctions(rig_mesh(quality::subdivided(m, 1), o).skeleton);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GE(a.size(), 2u);
+    for (const auto* side : {&a, &b}) {
+      const auto& other = side == &a ? b : a;
+      for (const auto& [degree, p] : *side) {
+        double nearest = 1e300;
+        for (const auto& [d, q] : other)
+          if (d == degree) nearest = std::min(nearest, (p - q).norm());
+        EXPECT_LT(nearest, 0.02 * diagonal(m.V)) << "a junction of degree " << degree;
+      }
+    }
+  }
+  RigOptions bad = o;
+  for (double w : {-0.01, 0.0005, 0.2}) {
+    bad.fit.junction_saddle_width = w;
+    EXPECT_THROW(validate(bad), Error) << w;
+  }
+  bad = o;
+  for (double a : {-1.0, 3.0}) {
+    bad.fit.chain_top_anchor = a;
+    EXPECT_THROW(validate(bad), Error) << a;
   }
 }
 
@@ -385,7 +434,7 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
 // band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man
 // and homer, and after one Loop subdivision the same number of leaves within 0.03
 // diagonals (measured: man 0.011, homer 0.021, elephant 0.012) and all joints within issue
-// 3's 0.03 (man 0.022, homer 0.021, elephant 0.022).
+// 3's 0.03 (man 0.025, homer 0.021, elephant 0.027).
 // Elephant's tail is lost in this mode (README).
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
