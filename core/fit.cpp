@@ -711,8 +711,7 @@ void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
     int a = k.parent[b];
     while (k.parent[a] >= 0 && nchild[a] == 1)
       old.push_back(a), line.push_back(k.pos[a]), a = k.parent[a];
-    line.push_back(k.pos[a]);
-    if (nchild[a] < 2 && k.parent[a] >= 0) continue;
+    line.push_back(k.pos[a]);                // a: a junction, or the root
     std::reverse(line.begin(), line.end());  // a down to b
     std::vector<double> at = {0.0};          // length along the line at each point
     for (size_t i = 1; i < line.size(); ++i)
