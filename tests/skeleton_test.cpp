@@ -359,7 +359,7 @@ TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
 // branches' saddle bands of the geodesic distance from their leaves, not where contraction
 // left it, so after one Loop subdivision each junction (three or more bones) has one of the
 // same degree within 0.02 diagonals (measured: man 0.015, elephant 0.009, dino and homer
-// 0.006, cactus 0.003; before, dino's chest junction moved 0.046 and the fist's 0.055).
+// 0.006, cactus 0.003; with the rule off this fails on dino, 0.046, and cactus, 0.034).
 TEST(Skeleton, JunctionsAtTheirSaddlesUnderSubdivision) {
   RigOptions o;
   o.compute_weights = false;
