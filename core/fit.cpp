@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <queue>
 #include <string>
@@ -139,7 +140,15 @@ double inside_stretch(const Surface& S, const WindingNumber& w, const Eigen::Vec
 struct Work {
   std::vector<Eigen::Vector3d> pos;
   std::vector<int> parent;
-  std::vector<char> gone;  // per joint (when set): replaced; merged into its parent at the end
+  std::vector<char> gone;  // per joint: replaced; merged into its parent at the end
+
+  // A new joint below `par`; its index.
+  int add(const Eigen::Vector3d& p, int par) {
+    pos.push_back(p);
+    parent.push_back(par);
+    gone.push_back(0);
+    return int(pos.size()) - 1;
+  }
 };
 
 // Per joint: the area-weighted mean distance of its mesh region (vertex_joint) to it.
@@ -160,7 +169,7 @@ std::vector<double> region_radii(const Surface& S, const Eigen::VectorXi& vertex
 std::vector<int> child_counts(const Work& k) {
   std::vector<int> c(k.pos.size(), 0);
   for (size_t j = 0; j < k.pos.size(); ++j)
-    if (k.parent[j] >= 0 && !(j < k.gone.size() && k.gone[j])) ++c[k.parent[j]];
+    if (k.parent[j] >= 0 && !k.gone[j]) ++c[k.parent[j]];
   return c;
 }
 
@@ -405,9 +414,7 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
       int from = holder;
       while (k.parent[from] >= 0 && nchild[from] == 1) from = k.parent[from];
       c = in;
-      j = int(k.pos.size());
-      k.pos.push_back(c);
-      k.parent.push_back(from);
+      j = k.add(c, from);
       recount();
     } else {
       // Straight out to the cap, or as far as that stays inside; where the way leaves the
@@ -424,9 +431,7 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
     while (top > 0 && nchild[top] == 1) chain.push_back(top), top = k.parent[top];
     while (int(chain.size()) < opt.tip_chain_joints &&  // new joints next to the top
            !(opt.max_joints > 0 && int(k.pos.size()) >= opt.max_joints)) {
-      const int below = chain.empty() ? j : chain.back(), id = int(k.pos.size());
-      k.pos.push_back(k.pos[top]);
-      k.parent.push_back(top);
+      const int below = chain.empty() ? j : chain.back(), id = k.add(k.pos[top], top);
       k.parent[below] = id;
       chain.push_back(id);
     }
@@ -461,6 +466,43 @@ int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen
   return best;
 }
 
+// Geodesic distances (with shortest-path trees) from surface vertices, each computed once:
+// the junction saddles and the band chains both start from the leaves, which stay put
+// between them.
+class DistanceFields {
+ public:
+  explicit DistanceFields(const EdgeGraph& graph) : graph_(graph) {}
+
+  struct Field {
+    std::vector<double> d;
+    std::vector<int> prev;
+    std::vector<int> farthest_first;  // the vertices by decreasing d, when asked for
+  };
+
+  const Field& from(int source) { return get(source); }
+
+  const std::vector<int>& farthest_first(int source) {
+    Field& f = get(source);
+    if (f.farthest_first.empty()) {
+      f.farthest_first.resize(f.d.size());
+      std::iota(f.farthest_first.begin(), f.farthest_first.end(), 0);
+      std::stable_sort(f.farthest_first.begin(), f.farthest_first.end(),
+                       [&](int a, int b) { return f.d[a] > f.d[b]; });
+    }
+    return f.farthest_first;
+  }
+
+ private:
+  Field& get(int source) {
+    auto [it, fresh] = fields_.try_emplace(source);
+    if (fresh) it->second.d = shortest_paths(graph_, source, &it->second.prev);
+    return it->second;
+  }
+
+  const EdgeGraph& graph_;
+  std::map<int, Field> fields_;
+};
+
 // Per joint: the child of `top` whose subtree holds it (-1: none, the joint is not below top).
 std::vector<int> subtree_below(const Work& k, int top) {
   const int n = int(k.pos.size());
@@ -489,11 +531,11 @@ std::vector<int> subtree_below(const Work& k, int top) {
 // centroids of the geodesic distance from the leaf's nearest surface vertex, at multiples of
 // chain_spacing up to chain_top_gap spacings short of the branch top (intrinsic, so the same
 // for any sampling of the same surface).
-void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& w,
-                 const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
+void band_chains(const Surface& S, const EdgeGraph& graph, DistanceFields& fields,
+                 const WindingNumber& w, const Eigen::VectorXi& vertex_joint, Work& k,
+                 const FitOptions& opt) {
   if (!(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
-  k.gone.resize(n, 0);
   const std::vector<int> nchild = child_counts(k);
   for (int leaf = 1; leaf < n; ++leaf) {
     if (nchild[leaf] != 0 || k.parent[leaf] < 0 || k.gone[leaf]) continue;
@@ -501,8 +543,8 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
     int top = k.parent[leaf], first = leaf;
     while (top > 0 && nchild[top] == 1) old.push_back(top), first = top, top = k.parent[top];
     const int source = S.nearest(k.pos[leaf]);
-    std::vector<int> prev;
-    std::vector<double> d = shortest_paths(graph, source, &prev);
+    std::vector<int> prev = fields.from(source).prev;
+    std::vector<double> d = fields.from(source).d;
     int top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
     double D = d[top_vertex];
     // A path to the top through the mesh regions of the top's other subtrees (but those of
@@ -560,10 +602,7 @@ void band_chains(const Surface& S, const EdgeGraph& graph, const WindingNumber& 
     for (int i = m - 1; i >= 0; --i) {  // from the top down; none by the joint above or the leaf
       if ((x[i] - k.pos[parent]).norm() < min_bone || (x[i] - k.pos[leaf]).norm() < min_bone)
         continue;
-      k.pos.push_back(x[i]);
-      k.parent.push_back(parent);
-      k.gone.push_back(0);
-      parent = int(k.pos.size()) - 1;
+      parent = k.add(x[i], parent);
     }
     k.parent[leaf] = parent;
   }
@@ -578,7 +617,6 @@ void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work
                      const FitOptions& opt) {
   if (!(opt.junction_merge_radii > 0)) return;
   const int n = int(k.pos.size());
-  k.gone.resize(n, 0);
   const std::vector<double> radius = region_radii(S, vertex_joint, k.pos);
   std::vector<double> weight(n, 1.0);
   bool changed = true;
@@ -612,9 +650,9 @@ void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work
 std::vector<std::vector<int>> bone_neighbours(const Work& k) {
   std::vector<std::vector<int>> nb(k.pos.size());
   for (size_t j = 0; j < k.pos.size(); ++j)
-    if (k.parent[j] >= 0 && !(j < k.gone.size() && k.gone[j])) nb[k.parent[j]].push_back(int(j));
+    if (k.parent[j] >= 0 && !k.gone[j]) nb[k.parent[j]].push_back(int(j));
   for (size_t j = 0; j < k.pos.size(); ++j)
-    if (k.parent[j] >= 0 && !(j < k.gone.size() && k.gone[j])) nb[j].push_back(k.parent[j]);
+    if (k.parent[j] >= 0 && !k.gone[j]) nb[j].push_back(k.parent[j]);
   return nb;
 }
 
@@ -640,12 +678,11 @@ int nearest_leaf(const Work& k, const std::vector<std::vector<int>>& nb, int fro
 }
 
 // The vertex where the front of d (growing from its source) first separates the given
-// vertices: sweeping from the farthest vertex down, the one at which they all join (-1: never).
-int saddle_vertex(const Surface& S, const std::vector<double>& d, const std::vector<int>& ends) {
+// vertices: sweeping from the farthest vertex down (`order`), the one at which they all
+// join (-1: never).
+int saddle_vertex(const Surface& S, const std::vector<double>& d, const std::vector<int>& order,
+                  const std::vector<int>& ends) {
   const int nv = int(S.V.rows());
-  std::vector<int> order(nv);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return d[a] > d[b]; });
   UnionFind sets(nv);
   std::vector<char> in(nv, 0);
   for (int v : order) {
@@ -662,13 +699,11 @@ int saddle_vertex(const Surface& S, const std::vector<double>& d, const std::vec
 
 // junction_saddle_width: each junction moves to the mean of its branches' saddle bands
 // (FitOptions), when that is inside the mesh.
-void junction_saddles(const Surface& S, const EdgeGraph& graph, const WindingNumber& w, Work& k,
+void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNumber& w, Work& k,
                       const FitOptions& opt) {
   if (!(opt.junction_saddle_width > 0)) return;
   const int n = int(k.pos.size());
-  k.gone.resize(n, 0);
   const std::vector<std::vector<int>> nb = bone_neighbours(k);
-  std::vector<std::vector<double>> dist(n);  // per leaf, when needed
   std::vector<char> seen(S.V.rows(), 0);
   std::vector<std::pair<int, Eigen::Vector3d>> moves;
   for (int J = 0; J < n; ++J) {
@@ -676,15 +711,16 @@ void junction_saddles(const Surface& S, const EdgeGraph& graph, const WindingNum
     std::vector<int> leaf;
     for (int first : nb[J]) leaf.push_back(nearest_leaf(k, nb, J, first));
     if (std::count(leaf.begin(), leaf.end(), -1) > 0) continue;
+    std::vector<int> source;  // each leaf's nearest surface vertex
+    for (int l : leaf) source.push_back(S.nearest(k.pos[l]));
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     size_t found = 0;
     for (size_t i = 0; i < leaf.size(); ++i) {
-      if (dist[leaf[i]].empty()) dist[leaf[i]] = shortest_paths(graph, S.nearest(k.pos[leaf[i]]));
-      const std::vector<double>& d = dist[leaf[i]];
+      const std::vector<double>& d = fields.from(source[i]).d;
       std::vector<int> ends;
       for (size_t o = 0; o < leaf.size(); ++o)
-        if (o != i) ends.push_back(S.nearest(k.pos[leaf[o]]));
-      const int saddle = saddle_vertex(S, d, ends);
+        if (o != i) ends.push_back(source[o]);
+      const int saddle = saddle_vertex(S, d, fields.farthest_first(source[i]), ends);
       if (saddle < 0) break;
       sum += band_centroid(S, d, saddle, d[saddle], opt.junction_saddle_width * S.diag, seen);
       ++found;
@@ -701,7 +737,6 @@ void junction_saddles(const Surface& S, const EdgeGraph& graph, const WindingNum
 void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
   if (!opt.inner_resample || !(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
-  k.gone.resize(n, 0);
   const std::vector<int> nchild = child_counts(k);
   const double step = opt.chain_spacing * S.diag;
   for (int b = 0; b < n; ++b) {
@@ -728,10 +763,7 @@ void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
       while (seg + 1 < line.size() && at[seg] < s) ++seg;
       const double l = at[seg] - at[seg - 1];
       const double f = l > 0 ? (s - at[seg - 1]) / l : 0.0;
-      k.pos.push_back(line[seg - 1] + f * (line[seg] - line[seg - 1]));
-      k.parent.push_back(parent);
-      k.gone.push_back(0);
-      parent = int(k.pos.size()) - 1;
+      parent = k.add(line[seg - 1] + f * (line[seg] - line[seg - 1]), parent);
     }
     k.parent[b] = parent;
   }
@@ -754,9 +786,7 @@ void split_bone(const Surface& S, const WindingNumber& w, Work& k, int child, in
   int after = outside_samples(w, k.pos[par], m, opt.bone_samples, margin, nullptr) +
               outside_samples(w, m, k.pos[child], opt.bone_samples, margin, nullptr);
   if (after >= 2 * out) return;
-  int id = int(k.pos.size());
-  k.pos.push_back(m);
-  k.parent.push_back(par);
+  const int id = k.add(m, par);
   k.parent[child] = id;
   split_bone(S, w, k, id, depth - 1, opt);
   split_bone(S, w, k, child, depth - 1, opt);
@@ -877,16 +907,14 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   Surface S(V, F);
   S.margin_diagonals = opt.margin;
   Work k;
-  for (const auto& j : s.joints) {
-    k.pos.push_back(j.position);
-    k.parent.push_back(j.parent);
-  }
+  for (const auto& j : s.joints) k.add(j.position, j.parent);
   extend_leaves(S, inside, vertex_joint, k, opt);
   const EdgeGraph graph = edge_graph(V, F);
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt, fine_tips);
   merge_junctions(S, vertex_joint, k, opt);
-  junction_saddles(S, graph, inside, k, opt);
-  band_chains(S, graph, inside, vertex_joint, k, opt);
+  DistanceFields fields(graph);  // from the leaves
+  junction_saddles(S, fields, inside, k, opt);
+  band_chains(S, graph, fields, inside, vertex_joint, k, opt);
   resample_inner(S, k, opt);
   const std::vector<int> nchild = child_counts(k);
   for (size_t j = 0; j < k.pos.size(); ++j) {
@@ -907,15 +935,14 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   }
   const int before = int(k.pos.size());
   for (int j = 0; j < before; ++j)
-    if (k.parent[j] >= 0 && !(j < int(k.gone.size()) && k.gone[j]))
-      split_bone(S, inside, k, j, opt.max_split_depth, opt);
+    if (k.parent[j] >= 0 && !k.gone[j]) split_bone(S, inside, k, j, opt.max_split_depth, opt);
   // Joints on (or next to) their parent merge into it: their children and mesh regions
   // go to the nearest kept ancestor.
   const int n = int(k.pos.size());
   std::vector<char> merged(n, 0);
   for (int j = 0; j < n; ++j)
-    merged[j] = k.parent[j] >= 0 && ((j < int(k.gone.size()) && k.gone[j]) ||
-                                     (k.pos[j] - k.pos[k.parent[j]]).norm() < opt.min_bone * S.diag);
+    merged[j] = k.parent[j] >= 0 &&
+                (k.gone[j] || (k.pos[j] - k.pos[k.parent[j]]).norm() < opt.min_bone * S.diag);
   s = collapse_merged(k, merged, vertex_joint);
 }
 
@@ -994,7 +1021,7 @@ int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
   // Bones that leave the input get a joint at their shallowest sample, pushed in to the
   // margin, when that reduces the outside samples (as split_bone does on the proxy).
   Work k;
-  for (const auto& J : s.joints) k.pos.push_back(J.position), k.parent.push_back(J.parent);
+  for (const auto& J : s.joints) k.add(J.position, J.parent);
   std::function<void(int, int)> split = [&](int child, int depth) {
     if (depth <= 0 || (opt.max_joints > 0 && int(k.pos.size()) >= opt.max_joints)) return;
     const int par = k.parent[child];
@@ -1013,9 +1040,7 @@ int keep_inside_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
         shallow_samples(S, k.pos[par], q, opt.bone_samples, 0.0, nullptr, nullptr, nullptr) +
         shallow_samples(S, q, k.pos[child], opt.bone_samples, 0.0, nullptr, nullptr, nullptr);
     if (after >= 2 * out) return;
-    int id = int(k.pos.size());
-    k.pos.push_back(q);
-    k.parent.push_back(par);
+    const int id = k.add(q, par);
     k.parent[child] = id;
     ++moved;
     split(id, depth - 1);

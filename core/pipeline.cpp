@@ -43,15 +43,7 @@ void set_extraction(RigOptions& o, const std::string& mode) {
   o.contraction_laplacian =
       stable ? ContractionLaplacian::intrinsic_delaunay : ContractionLaplacian::cotangent;
   o.fine_tips = stable;
-  const FitOptions f = stable ? stable_fit() : FitOptions{};
-  o.fit.chain_spacing = f.chain_spacing;
-  o.fit.junction_merge_radii = f.junction_merge_radii;
-  o.fit.junction_saddle_width = f.junction_saddle_width;
-  o.fit.chain_top_anchor = f.chain_top_anchor;
-  o.fit.inner_resample = f.inner_resample;
-  o.fit.split_reach = f.split_reach;
-  o.fit.min_bone = f.min_bone;
-  o.fit.medial_reach = f.medial_reach;
+  set_fit_mode(o.fit, stable);
 }
 
 namespace {

@@ -18,16 +18,23 @@ namespace meshrig {
 // clusters (junction_merge_radii 0.95) at their saddle bands (junction_saddle_width 0.01),
 // inner branches resampled (inner_resample), split_reach 0.5, min_bone 0.015 and
 // medial_reach 0.05. FitOptions' own defaults are the qem extraction's.
+// The fields that differ between the extractions, set for one: the stable values above, or
+// FitOptions' defaults (qem). The rest of `f` (a caller's own settings) stays.
+inline void set_fit_mode(FitOptions& f, bool stable) {
+  const FitOptions qem;
+  f.chain_spacing = stable ? 0.06 : qem.chain_spacing;
+  f.junction_merge_radii = stable ? 0.95 : qem.junction_merge_radii;
+  f.junction_saddle_width = stable ? 0.01 : qem.junction_saddle_width;
+  f.chain_top_anchor = stable ? 0.3 : qem.chain_top_anchor;
+  f.inner_resample = stable ? true : qem.inner_resample;
+  f.split_reach = stable ? 0.5 : qem.split_reach;
+  f.min_bone = stable ? 0.015 : qem.min_bone;
+  f.medial_reach = stable ? 0.05 : qem.medial_reach;
+}
+
 inline FitOptions stable_fit() {
   FitOptions f;
-  f.chain_spacing = 0.06;
-  f.junction_merge_radii = 0.95;
-  f.junction_saddle_width = 0.01;
-  f.chain_top_anchor = 0.3;
-  f.inner_resample = true;
-  f.split_reach = 0.5;
-  f.min_bone = 0.015;
-  f.medial_reach = 0.05;
+  set_fit_mode(f, true);
   return f;
 }
 
@@ -68,7 +75,7 @@ struct RigOptions {
 // elephant's tail, fused to its leg, is lost), or "qem" (the QEM decimation as the proxy,
 // the cotangent Laplacian, FitOptions' defaults: the default until session 7, which still
 // accepts its old name "default", so stored jobs and scripts keep their meaning).
-// Sets remesh_proxy, contraction_laplacian, fine_tips and the five fit fields stable_fit()
+// Sets remesh_proxy, contraction_laplacian, fine_tips and the fit fields set_fit_mode
 // sets; throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);
 

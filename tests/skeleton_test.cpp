@@ -253,6 +253,14 @@ TEST(Skeleton, JointsAndBonesLieInsideTheMesh) {
   }
 }
 
+// Per joint: its bone count (children, and the parent); 3 or more: a junction.
+std::vector<int> bone_degrees(const Skeleton& s) {
+  std::vector<int> degree(s.joints.size(), 0);
+  for (size_t j = 0; j < s.joints.size(); ++j)
+    if (s.joints[j].parent >= 0) ++degree[j], ++degree[s.joints[j].parent];
+  return degree;
+}
+
 // Every joint with one child lies within one bone length (parent to child) of the segment
 // from its parent to its child: a joint added where a bone leaves the mesh stays by the bone
 // (FitOptions::split_reach; from homer's crotch the cross-section middle was up in the
@@ -364,9 +372,7 @@ TEST(Skeleton, JunctionsAtTheirSaddlesUnderSubdivision) {
   RigOptions o;
   o.compute_weights = false;
   auto junctions = [](const Skeleton& s) {
-    std::vector<int> degree(s.joints.size(), 0);
-    for (const Joint& j : s.joints)
-      if (j.parent >= 0) ++degree[j.parent], ++degree[&j - s.joints.data()];
+    const std::vector<int> degree = bone_degrees(s);
     std::vector<std::pair<int, Eigen::Vector3d>> out;
     for (size_t j = 0; j < s.joints.size(); ++j)
       if (degree[j] >= 3) out.push_back({degree[j], s.joints[j].position});
@@ -574,9 +580,7 @@ TEST(Skeleton, StableExtractionHasOneShoulderJunction) {
     std::vector<Eigen::Vector3d> found;
     for (int sub = 0; sub < 2; ++sub) {
       const Skeleton s = rig_mesh(sub ? quality::subdivided(m, 1) : m, o).skeleton;
-      std::vector<int> degree(s.joints.size(), 0);
-      for (size_t j = 0; j < s.joints.size(); ++j)
-        if (s.joints[j].parent >= 0) ++degree[j], ++degree[s.joints[j].parent];
+      const std::vector<int> degree = bone_degrees(s);
       std::vector<int> junctions;
       for (size_t j = 0; j < s.joints.size(); ++j)
         if (degree[j] >= 3) junctions.push_back(int(j));
