@@ -20,6 +20,7 @@
 #include "core/decimate.h"
 #include "core/error.h"
 #include "core/exports.h"
+#include "core/fill_holes.h"
 #include "core/fit.h"
 #include "core/intake.h"
 #include "core/laplacian.h"
@@ -36,6 +37,15 @@ namespace {
 
 Mesh load(const std::string& name) {
   return read_mesh_file(test::mesh_path(name).string());
+}
+
+// The mesh closed as quality_bench closes it: mannequin-devil's neck hole (64 edges) filled.
+Mesh load_closed(const std::string& name) {
+  Mesh m = load(name);
+  FillHolesOptions fo;
+  fo.max_hole_edges = 200;
+  if (name == "mannequin-devil.off") fill_holes(m, fo);
+  return m;
 }
 
 using quality::diagonal;
@@ -639,14 +649,12 @@ TEST(Skeleton, DeterministicBytes) {
 }
 
 // Issue 3's size rule: the mesh scaled by 0.001 and by 1000 gives the same joint count and
-// the same joints within 0.01 diagonals. Asserted where it holds (build/bench/quality_bench;
-// the others in the README): in both modes on the closed meshes but the filled
-// mannequin-devil bust, and in the qem mode but camel (52 joints instead of 51, 0.007
-// apart). In the stable mode homer's joints moved 0.015-0.031 and the fist got 22 joints
-// instead of 23 until the remeshing stopped ordering splits by the last bits of lengths.
+// the same joints within 0.01 diagonals, on every closed mesh in both modes. rig_mesh snaps the
+// normalized coordinates to a 2^-30 grid; before that the filled mannequin-devil bust got 24
+// joints at x1000 instead of 26 (0.060 apart), and camel in the qem mode 52 instead of 51.
 void expect_size_independent(const char* name, const std::string& mode) {
   SCOPED_TRACE(std::string(name) + ", " + mode);
-  const Mesh m = load(name);
+  const Mesh m = load_closed(name);
   RigOptions o;
   o.compute_weights = false;
   set_extraction(o, mode);
@@ -667,14 +675,39 @@ void expect_size_independent(const char* name, const std::string& mode) {
 TEST(Skeleton, SizeIndependent) {
   for (const char* name :
        {"bull.off", "cactus.off", "camel.off", "cow.off", "dino.off", "elephant.off", "femur.off",
-        "hand.off", "homer.off", "knot1.off", "man.off"})
+        "hand.off", "homer.off", "knot1.off", "man.off", "mannequin-devil.off"})
     expect_size_independent(name, "stable");
 }
 
 TEST(Skeleton, QemExtractionSizeIndependent) {
-  for (const char* name : {"bull.off", "cactus.off", "cow.off", "dino.off", "elephant.off",
-                           "femur.off", "hand.off", "homer.off", "knot1.off", "man.off"})
+  for (const char* name :
+       {"bull.off", "cactus.off", "camel.off", "cow.off", "dino.off", "elephant.off", "femur.off",
+        "hand.off", "homer.off", "knot1.off", "man.off", "mannequin-devil.off"})
     expect_size_independent(name, "qem");
+}
+
+// Moved 100 diagonals from the origin, a mesh gives the same skeleton, moved: the same joints
+// and parents, within 1e-6 diagonals (this held before the 2^-30 snap too).
+TEST(Skeleton, SameSkeletonWhenMoved) {
+  for (const char* name : {"camel.off", "man.off", "mannequin-devil.off"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = load_closed(name);
+    RigOptions o;
+    o.compute_weights = false;
+    const Skeleton ref = rig_mesh(m, o).skeleton;
+    const double diag = diagonal(m.V);
+    const Eigen::RowVector3d offset = Eigen::RowVector3d(100, -50, 25) * diag;
+    Mesh s = m;
+    s.V.rowwise() += offset;
+    s.input_V.rowwise() += offset;
+    const Skeleton k = rig_mesh(s, o).skeleton;
+    ASSERT_EQ(k.joints.size(), ref.joints.size());
+    for (size_t j = 0; j < k.joints.size(); ++j) {
+      EXPECT_EQ(k.joints[j].parent, ref.joints[j].parent);
+      EXPECT_LT((k.joints[j].position - offset.transpose() - ref.joints[j].position).norm(),
+                1e-6 * diag);
+    }
+  }
 }
 
 // detail sets the band chains' spacing in the default extraction (0.12, 0.06 and 0.03
