@@ -339,7 +339,9 @@ void add_fine_tips(const Surface& S, const std::vector<FineTip>& fine_tips, doub
     for (size_t q = 0; q < own; ++q)
       near = near ||
              (S.V.row(tips[q].vertex).transpose() - fine_tips[f].position).norm() <= apart * S.diag;
-    if (!near) tips.push_back({S.nearest(fine_tips[f].position), fine_tips[f].persistence});
+    if (near) continue;
+    const int v = S.nearest(fine_tips[f].position);
+    tips.push_back({v, fine_tips[f].persistence, v});
   }
 }
 
@@ -375,8 +377,10 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   recount();
   GeodesicTipsOptions gopt;
   gopt.min_persistence = opt.tip_persistence * S.diag;
+  gopt.plateau = opt.tip_plateau * S.diag;
   std::vector<GeodesicTip> tips = geodesic_tips(S.V, graph, gopt);
-  add_fine_tips(S, fine_tips, opt.fine_tip_apart, tips);
+  add_fine_tips(S, fine_tips, opt.fine_tip_apart, tips);  // they claim by the maxima
+  for (GeodesicTip& t : tips) t.vertex = t.centre;
   std::vector<char> taken(nj, 0);  // leaves that cover a tip
   for (const GeodesicTip& tip : tips) {
     const Eigen::Vector3d p = S.V.row(tip.vertex).transpose();
@@ -732,8 +736,9 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
   for (const auto& [j, p] : moves) k.pos[j] = p;
 }
 
-// inner_resample: an inner branch's interior joints replaced by joints evenly along its
-// bones, round(length / chain_spacing) - 1 of them.
+// inner_resample: an inner branch's interior joints replaced by joints along its bones at
+// multiples of chain_spacing from its upper junction, the last at least inner_end_gap
+// spacings short of the lower one.
 void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
   if (!opt.inner_resample || !(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
@@ -752,14 +757,14 @@ void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
     for (size_t i = 1; i < line.size(); ++i)
       at.push_back(at.back() + (line[i] - line[i - 1]).norm());
     const double length = at.back();
-    int m = std::max(0, int(std::floor(length / step + 0.5)) - 1);
+    int m = std::max(0, int(std::floor(length / step - opt.inner_end_gap)));
     if (opt.max_joints > 0)  // the replaced joints make room
       m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
     for (int o : old) k.gone[o] = 1;
     int parent = a;
     size_t seg = 1;
     for (int i = 1; i <= m; ++i) {
-      const double s = length * i / (m + 1);
+      const double s = step * i;
       while (seg + 1 < line.size() && at[seg] < s) ++seg;
       const double l = at[seg] - at[seg - 1];
       const double f = l > 0 ? (s - at[seg - 1]) / l : 0.0;
@@ -885,6 +890,9 @@ void validate(const FitOptions& o) {
   if (!(o.chain_spacing == 0 || (o.chain_spacing >= 0.01 && o.chain_spacing <= 1)))
     bad("chain_spacing must be 0 (off) or in 0.01..1");
   if (!(o.chain_top_gap >= 0 && o.chain_top_gap <= 1)) bad("chain_top_gap must be in 0..1");
+  if (!(o.tip_plateau == 0 || (o.tip_plateau >= 0.001 && o.tip_plateau <= 0.1)))
+    bad("tip_plateau must be 0 (off) or in 0.001..0.1");
+  if (!(o.inner_end_gap >= 0 && o.inner_end_gap <= 1)) bad("inner_end_gap must be in 0..1");
   if (!(o.junction_merge_radii == 0 ||
         (o.junction_merge_radii >= 0.1 && o.junction_merge_radii <= 5)))
     bad("junction_merge_radii must be 0 (off) or in 0.1..5");

@@ -55,6 +55,10 @@ struct FitOptions {
   double tip_cover = 0.3;
   double tip_cover_cap = 0.3;
   double tip_cap = 0.03;
+  // 0: off. Else a tip stands at the centre of its top (GeodesicTipsOptions::plateau, in
+  // diagonals) for all of the above: on a broad end (the filled bust's neck cap) the
+  // maximum itself moved 0.09 diagonals after one Loop subdivision.
+  double tip_plateau = 0.0;
   // ...and that branch then has at least this many joints between its top and its leaf,
   // spread along the surface path from the tip to the top, each at its cross-section's middle.
   int tip_chain_joints = 2;
@@ -93,8 +97,12 @@ struct FitOptions {
   // then comes and goes with the sampling next to that one, not next to the junction.
   double chain_top_anchor = 0.0;
   // With chain_spacing > 0: the interior joints of each inner branch (junction to junction)
-  // are replaced by round(length / chain_spacing) - 1 joints evenly along its bones.
+  // are replaced by joints along its bones at chain_spacing, 2 chain_spacing, ... diagonals
+  // from its upper junction (the one towards the root), the last at least inner_end_gap
+  // spacings short of the lower one: the joint that comes and goes with the branch's length
+  // does so next to a junction, not halfway along as with an even spread.
   bool inner_resample = false;
+  double inner_end_gap = 0.3;
   // 0: off. Else a joint added where a bone leaves the mesh must lie within this many bone
   // lengths of the bone's point farthest out (the cross-section middle found from the
   // surface can be far off the bone: from a crotch it is up in the pelvis).
@@ -106,7 +114,8 @@ struct FitOptions {
 // Checks the options that the pipeline's modes set; throws Error(invalid_options) naming
 // the bad one: chain_spacing 0 or 0.01..1, junction_merge_radii 0 or 0.1..5,
 // junction_saddle_width 0 or 0.001..0.1, chain_top_anchor 0..2, split_reach 0 or 0.1..10,
-// min_bone 0.0001..0.05, medial_reach 0 or 0.01..1.
+// min_bone 0.0001..0.05, medial_reach 0 or 0.01..1, tip_plateau 0 or 0.001..0.1,
+// inner_end_gap 0..1.
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

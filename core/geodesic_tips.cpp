@@ -15,6 +15,30 @@ std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::Ma
   return geodesic_tips(V, edge_graph(V, F), opt);
 }
 
+namespace {
+
+// The vertex nearest the mean of the tip's top: the vertices joined to it through vertices
+// whose AGD is within min(plateau, persistence) of the tip's.
+int plateau_centre(const Eigen::MatrixXd& V, const EdgeGraph& graph, const std::vector<double>& agd,
+                   const GeodesicTip& tip, double plateau) {
+  const double floor = agd[tip.vertex] - std::min(plateau, tip.persistence);
+  std::vector<int> top = {tip.vertex};
+  std::vector<char> in(V.rows(), 0);
+  in[tip.vertex] = 1;
+  for (size_t i = 0; i < top.size(); ++i)
+    for (auto [u, length] : graph[top[i]])
+      if (!in[u] && agd[u] >= floor) in[u] = 1, top.push_back(u);
+  Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+  for (int v : top) mean += V.row(v);
+  mean /= double(top.size());
+  int best = tip.vertex;
+  for (int v : top)
+    if ((V.row(v) - mean).squaredNorm() < (V.row(best) - mean).squaredNorm()) best = v;
+  return best;
+}
+
+}  // namespace
+
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph& graph,
                                        const GeodesicTipsOptions& opt) {
   const int n = int(V.rows());
@@ -61,7 +85,7 @@ std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph
     for (int r : roots)
       if (r != best) {
         const double p = agd[top[r]] - agd[v];
-        if (p >= opt.min_persistence) tips.push_back({top[r], p});
+        if (p >= opt.min_persistence) tips.push_back({top[r], p, top[r]});
       }
     const int keep = top[best];
     for (int r : roots) uf.unite(r, v);
@@ -69,7 +93,9 @@ std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph
   }
   // Each component's highest maximum never dies.
   for (int v = 0; v < n; ++v)
-    if (uf.find(v) == v) tips.push_back({top[v], std::numeric_limits<double>::infinity()});
+    if (uf.find(v) == v) tips.push_back({top[v], std::numeric_limits<double>::infinity(), top[v]});
+  if (opt.plateau > 0)
+    for (GeodesicTip& t : tips) t.centre = plateau_centre(V, graph, agd, t, opt.plateau);
   std::sort(tips.begin(), tips.end(), [](const GeodesicTip& a, const GeodesicTip& b) {
     return a.persistence > b.persistence || (a.persistence == b.persistence && a.vertex < b.vertex);
   });

@@ -14,11 +14,16 @@ namespace meshrig {
 struct GeodesicTipsOptions {
   int sources = 16;              // AGD is averaged over this many farthest-point sources
   double min_persistence = 0.1;  // in the units of V (the pipeline's: bounding-box diagonals)
+  // 0: off. Else each tip's `centre` is the vertex nearest the mean of its top: the vertices
+  // joined to it through vertices whose AGD is within min(plateau, persistence) of its own.
+  // On a broad, flat end the maximum itself wanders with the sampling; that mean does not.
+  double plateau = 0.0;
 };
 
 struct GeodesicTip {
   int vertex;
   double persistence;  // infinity for the highest maximum
+  int centre;          // the vertex nearest the mean of its top (plateau); vertex when off
 };
 
 // Over the edge graph of (V, F); the tips in order of decreasing persistence (then vertex).

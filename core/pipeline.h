@@ -16,8 +16,9 @@ namespace meshrig {
 // The fit rules of the stable extraction (the default; see set_extraction): band chains
 // (chain_spacing 0.06) ending at the band nearest their top (chain_top_anchor 0.3), junction
 // clusters (junction_merge_radii 0.95) at their saddle bands (junction_saddle_width 0.01),
-// inner branches resampled (inner_resample), split_reach 0.5, min_bone 0.015 and
-// medial_reach 0.05. FitOptions' own defaults are the qem extraction's.
+// inner branches resampled from their upper junction (inner_resample), tips at the centres
+// of their tops (tip_plateau 0.01), split_reach 0.5, min_bone 0.015 and medial_reach 0.05.
+// FitOptions' own defaults are the qem extraction's.
 // The fields that differ between the extractions, set for one: the stable values above, or
 // FitOptions' defaults (qem). The rest of `f` (a caller's own settings) stays.
 inline void set_fit_mode(FitOptions& f, bool stable) {
@@ -27,6 +28,7 @@ inline void set_fit_mode(FitOptions& f, bool stable) {
   f.junction_saddle_width = stable ? 0.01 : qem.junction_saddle_width;
   f.chain_top_anchor = stable ? 0.3 : qem.chain_top_anchor;
   f.inner_resample = stable ? true : qem.inner_resample;
+  f.tip_plateau = stable ? 0.01 : qem.tip_plateau;
   f.split_reach = stable ? 0.5 : qem.split_reach;
   f.min_bone = stable ? 0.015 : qem.min_bone;
   f.medial_reach = stable ? 0.05 : qem.medial_reach;

@@ -2,6 +2,9 @@
 // distance are the ends of a shape's protrusions, the longest first.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -30,6 +33,23 @@ void bumpy_sphere(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const Eigen::Matrix3d&
       r += heights[b] * std::exp(-(a * a) / (0.25 * 0.25));
     }
     V.row(v) = (r * p).transpose();
+  }
+}
+
+// A unit sphere (octahedron, `levels` Loop subdivisions) turned by `turn` radians about
+// (1, 2, 3), so each turn samples it differently, with a flat-topped mesa 0.8 high whose top
+// (0.5 radians across) faces +x.
+void mesa_sphere(int levels, double turn, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  Eigen::MatrixXd V0;
+  Eigen::MatrixXi F0;
+  test::octahedron(V0, F0);
+  loop_subdivide(V0, F0, SubdivideOptions{levels}, V, F);
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(turn, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (int v = 0; v < V.rows(); ++v) {
+    const Eigen::Vector3d p = (R * V.row(v).transpose()).normalized();
+    const double a = std::acos(std::clamp(p.x(), -1.0, 1.0));
+    V.row(v) = ((1 + 0.8 * std::clamp((0.7 - a) / 0.2, 0.0, 1.0)) * p).transpose();
   }
 }
 
@@ -92,4 +112,38 @@ TEST(EdgeGraph, ShortestPathsAndPredecessors) {
   const std::vector<double> none = shortest_paths(edge_graph(V, F), 0, &prev, &blocked);
   EXPECT_TRUE(std::isinf(none[opposite]));
   EXPECT_EQ(prev[opposite], -1);
+}
+
+// GeodesicTipsOptions::plateau: on a flat top the AGD maximum lands anywhere on it, as the
+// sampling decides; the centre of the tip's top stays near the middle. Measured over 12
+// samplings (two resolutions, six turns): the maximum 0.182 radians off the mesa's axis on
+// average, the centre 0.089 (plateau 0.1); without plateau the centre is the maximum.
+TEST(GeodesicTips, PlateauCentreStaysOnAFlatTop) {
+  double off_max = 0, off_centre = 0;
+  int samplings = 0;
+  for (int levels : {3, 4})
+    for (double turn : {0.0, 0.2, 0.4, 0.6, 0.8, 1.0}) {
+      SCOPED_TRACE(testing::Message() << levels << " levels, turn " << turn);
+      Eigen::MatrixXd V;
+      Eigen::MatrixXi F;
+      mesa_sphere(levels, turn, V, F);
+      GeodesicTipsOptions o;
+      o.min_persistence = 0.1;
+      for (const GeodesicTip& t : geodesic_tips(V, F, o)) EXPECT_EQ(t.centre, t.vertex);
+      o.plateau = 0.1;
+      const std::vector<GeodesicTip> tips = geodesic_tips(V, F, o);
+      auto off_axis = [&](int v) { return std::acos(std::min(1.0, V.row(v).normalized().x())); };
+      const GeodesicTip* mesa = nullptr;  // the tip on the mesa
+      for (const GeodesicTip& t : tips)
+        if (!mesa || off_axis(t.vertex) < off_axis(mesa->vertex)) mesa = &t;
+      ASSERT_NE(mesa, nullptr);
+      ASSERT_LT(off_axis(mesa->vertex), 0.7);
+      off_max += off_axis(mesa->vertex);
+      off_centre += off_axis(mesa->centre);
+      ++samplings;
+    }
+  off_max /= samplings;
+  off_centre /= samplings;
+  EXPECT_GT(off_max, 0.15);
+  EXPECT_LT(off_centre, 0.6 * off_max);
 }

@@ -356,13 +356,17 @@ TEST(Skeleton, EveryBoneHasLength) {
 // (0.028) passes since session 9's junctions at their saddle bands, chain tops at the band
 // nearest the junction and resampled inner branches (0.050 before: its chest junction moved
 // 0.046, an inner branch's joint came and went).
+// The filled mannequin-devil bust meets it since session 10: with FitOptions::tip_plateau 0
+// it loses a leaf on its neck cap (4 -> 3), and with inner branches spread evenly (the
+// session 9 rule) its neck joints move 0.033.
 TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
   RigOptions o;
   o.compute_weights = false;
-  for (const char* name : {"homer.off", "cactus.off", "femur.off", "dino.off"}) {
+  for (const char* name :
+       {"homer.off", "cactus.off", "femur.off", "dino.off", "mannequin-devil.off"}) {
     SCOPED_TRACE(name);
-    const Mesh m = load(name);
-    const Skeleton& a = rig_of(name).skeleton;
+    const Mesh m = load_closed(name);
+    const Skeleton a = rig_mesh(m, o).skeleton;
     const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
     const double diag = diagonal(m.V);
     std::vector<int> la = leaves(a), lb = leaves(b);
@@ -414,6 +418,16 @@ TEST(Skeleton, JunctionsAtTheirSaddlesUnderSubdivision) {
   for (double a : {-1.0, 3.0}) {
     bad.fit.chain_top_anchor = a;
     EXPECT_THROW(validate(bad), Error) << a;
+  }
+  bad = o;
+  for (double p : {-0.01, 0.0005, 0.2}) {
+    bad.fit.tip_plateau = p;
+    EXPECT_THROW(validate(bad), Error) << p;
+  }
+  bad = o;
+  for (double g : {-0.1, 1.5}) {
+    bad.fit.inner_end_gap = g;
+    EXPECT_THROW(validate(bad), Error) << g;
   }
 }
 
@@ -560,7 +574,10 @@ TEST(Skeleton, StableExtractionJunctionStaysUnderJitter) {
 // femur.off is rooted at its lower end, whose geodesic tip lies in the root's region and
 // so in no end branch's: that end had no leaf (the nearest 0.889 diagonals away, the root
 // 0.083). A tip no end branch holds now gets a new end branch: the lowest and the highest
-// vertex each have a leaf within 0.07 (measured 0.067 and 0.054; the ends are broad).
+// vertex each have a leaf within 0.12 (the ends are broad). Measured 0.059 at the top; at the
+// bottom, the femoral head (a ball about 0.1 across), 0.067 until session 10 and 0.101
+// since: the head's tip stands at the centre of its top (FitOptions::tip_plateau), which the
+// leaf inside the head covers, so it is no longer pulled down to the ball's surface.
 TEST(Skeleton, FemurHasALeafAtEachEnd) {
   const Mesh m = load("femur.off");
   const Skeleton& s = rig_of("femur.off").skeleton;
@@ -571,7 +588,7 @@ TEST(Skeleton, FemurHasALeafAtEachEnd) {
   for (Eigen::Index v : {top, bottom}) {
     double best = 1e300;
     for (int l : leaves(s)) best = std::min(best, (s.joints[l].position - m.V.row(v).transpose()).norm());
-    EXPECT_LT(best, 0.07 * diagonal(m.V)) << "vertex " << v;
+    EXPECT_LT(best, 0.12 * diagonal(m.V)) << "vertex " << v;
   }
 }
 
