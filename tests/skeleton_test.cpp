@@ -377,6 +377,15 @@ TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
   }
 }
 
+// validate refuses each of `values` for the fit option `field`.
+void expect_fit_refused(double FitOptions::*field, std::initializer_list<double> values) {
+  for (double x : values) {
+    RigOptions bad;
+    bad.fit.*field = x;
+    EXPECT_THROW(validate(bad), Error) << x;
+  }
+}
+
 // FitOptions::junction_saddle_width (stable mode): a junction sits at the mean of its
 // branches' saddle bands of the geodesic distance from their leaves, not where contraction
 // left it, so after one Loop subdivision each junction (three or more bones) has one of the
@@ -409,26 +418,10 @@ TEST(Skeleton, JunctionsAtTheirSaddlesUnderSubdivision) {
       }
     }
   }
-  RigOptions bad = o;
-  for (double w : {-0.01, 0.0005, 0.2}) {
-    bad.fit.junction_saddle_width = w;
-    EXPECT_THROW(validate(bad), Error) << w;
-  }
-  bad = o;
-  for (double a : {-1.0, 3.0}) {
-    bad.fit.chain_top_anchor = a;
-    EXPECT_THROW(validate(bad), Error) << a;
-  }
-  bad = o;
-  for (double p : {-0.01, 0.0005, 0.2}) {
-    bad.fit.tip_plateau = p;
-    EXPECT_THROW(validate(bad), Error) << p;
-  }
-  bad = o;
-  for (double g : {-0.1, 1.5}) {
-    bad.fit.inner_end_gap = g;
-    EXPECT_THROW(validate(bad), Error) << g;
-  }
+  expect_fit_refused(&FitOptions::junction_saddle_width, {-0.01, 0.0005, 0.2});
+  expect_fit_refused(&FitOptions::chain_top_anchor, {-1.0, 3.0});
+  expect_fit_refused(&FitOptions::tip_plateau, {-0.01, 0.0005, 0.2});
+  expect_fit_refused(&FitOptions::inner_end_gap, {-0.1, 1.5});
 }
 
 // A measured alternative (the qem fit with RigOptions::remesh_proxy and the fixed Laplacian):
