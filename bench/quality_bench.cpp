@@ -19,7 +19,6 @@
 
 #include "core/error.h"
 #include "core/exports.h"
-#include "core/fill_holes.h"
 #include "core/intake.h"
 #include "core/pipeline.h"
 #include "core/weights.h"
@@ -41,12 +40,7 @@ struct Tally {
 
 void row(const std::string& path, const RigOptions& o, Tally& t) {
   const std::string name = path.substr(path.find_last_of('/') + 1);
-  Mesh m = read_mesh_file(path);
-  if (name == "mannequin-devil.off") {
-    FillHolesOptions fo;
-    fo.max_hole_edges = 200;
-    fill_holes(m, fo);
-  }
+  const Mesh m = quality::closed(name, read_mesh_file(path));
   const double diag = quality::diagonal(m.V);
   const auto t0 = std::chrono::steady_clock::now();
   const Skeleton s = rig_mesh(m, o).skeleton;

@@ -547,31 +547,32 @@ void band_chains(const Surface& S, const EdgeGraph& graph, DistanceFields& field
     int top = k.parent[leaf], first = leaf;
     while (top > 0 && nchild[top] == 1) old.push_back(top), first = top, top = k.parent[top];
     const int source = S.nearest(k.pos[leaf]);
-    std::vector<int> prev = fields.from(source).prev;
-    std::vector<double> d = fields.from(source).d;
-    int top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
-    double D = d[top_vertex];
+    const DistanceFields::Field& field = fields.from(source);
+    int top_vertex = chain_top_vertex(S, field.d, k.pos[top], opt.chain_top_radii);
     // A path to the top through the mesh regions of the top's other subtrees (but those of
     // top's children: the surface around a junction belongs to any of its branches) is found
     // again outside them: from a leaf at the cut of a loop (knot1) the shorter way can run
     // through the loop's other half.
-    if (std::isfinite(D)) {
+    DistanceFields::Field rerouted;
+    bool through = false;
+    if (std::isfinite(field.d[top_vertex])) {
       const std::vector<int> below = subtree_below(k, top);
       auto elsewhere = [&](int v) {
         const int j = vertex_joint[v];
         return v != source && j >= 0 && j < int(below.size()) && k.parent[j] != top &&
                below[j] >= 0 && below[j] != first;
       };
-      bool through = false;
-      for (int v = top_vertex; v >= 0 && !through; v = prev[v]) through = elsewhere(v);
+      for (int v = top_vertex; v >= 0 && !through; v = field.prev[v]) through = elsewhere(v);
       if (through) {
         std::vector<char> blocked(S.V.rows());
         for (int v = 0; v < S.V.rows(); ++v) blocked[v] = elsewhere(v);
-        d = shortest_paths(graph, source, &prev, &blocked);
-        top_vertex = chain_top_vertex(S, d, k.pos[top], opt.chain_top_radii);
-        D = d[top_vertex];
+        rerouted.d = shortest_paths(graph, source, &rerouted.prev, &blocked);
+        top_vertex = chain_top_vertex(S, rerouted.d, k.pos[top], opt.chain_top_radii);
       }
     }
+    const std::vector<double>& d = through ? rerouted.d : field.d;
+    const std::vector<int>& prev = through ? rerouted.prev : field.prev;
+    double D = d[top_vertex];
     if (!std::isfinite(D)) continue;
     const double step = opt.chain_spacing * S.diag;
     bool anchor = false;

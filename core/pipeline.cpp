@@ -80,7 +80,8 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   if (!(diag > 0)) throw Error(ErrorCode::empty_mesh, "the mesh has no extent");
   Eigen::MatrixXd V = (mesh.V.rowwise() - centre) / diag;
   // Snapped to a 2^-30 grid: copies that differ only in rounding (a scaled file) become identical.
-  V = (V * 1073741824.0).array().round() / 1073741824.0;
+  const double grid = std::ldexp(1.0, 30);
+  V = (V * grid).array().round() / grid;
 
   Eigen::MatrixXd PV, DV;
   Eigen::MatrixXi PF, DF;

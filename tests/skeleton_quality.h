@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/fill_holes.h"
 #include "core/mesh.h"
 #include "core/skeleton.h"
 #include "core/subdivide.h"
@@ -37,6 +38,13 @@ inline std::vector<int> leaves(const Skeleton& s) {
   for (size_t j = 0; j < s.joints.size(); ++j)
     if (nchild[j] == 0) out.push_back(int(j));
   return out;
+}
+
+// The mesh as the quality rules take it (quality_bench and the tests): mannequin-devil, the
+// one closed mesh read with a hole (64 edges at its neck), with that hole filled.
+inline Mesh closed(const std::string& name, Mesh m) {
+  if (name == "mannequin-devil.off") fill_holes(m, FillHolesOptions{});
+  return m;
 }
 
 // The mesh after `levels` Loop subdivisions, as if read from a file (no welding needed).

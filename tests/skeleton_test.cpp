@@ -20,7 +20,6 @@
 #include "core/decimate.h"
 #include "core/error.h"
 #include "core/exports.h"
-#include "core/fill_holes.h"
 #include "core/fit.h"
 #include "core/intake.h"
 #include "core/laplacian.h"
@@ -39,13 +38,8 @@ Mesh load(const std::string& name) {
   return read_mesh_file(test::mesh_path(name).string());
 }
 
-// The mesh closed as quality_bench closes it: mannequin-devil's neck hole (64 edges) filled.
 Mesh load_closed(const std::string& name) {
-  Mesh m = load(name);
-  FillHolesOptions fo;
-  fo.max_hole_edges = 200;
-  if (name == "mannequin-devil.off") fill_holes(m, fo);
-  return m;
+  return quality::closed(name, load(name));
 }
 
 using quality::diagonal;
