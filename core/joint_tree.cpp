@@ -226,6 +226,39 @@ void douglas_peucker(const std::vector<Eigen::Vector3d>& p, const std::vector<do
   douglas_peucker(p, tol, best, b, keep, inside);
 }
 
+// The share of the curve's length on its cycles (what is left after ends are trimmed away
+// repeatedly): 1 for a ring, 0 for a tree.
+double loop_fraction(const CurveSkeleton& s) {
+  const int n = int(s.nodes.rows());
+  std::vector<int> degree(n, 0);
+  std::vector<std::vector<int>> nb(n);
+  for (auto [a, b] : s.edges) {
+    ++degree[a];
+    ++degree[b];
+    nb[a].push_back(b);
+    nb[b].push_back(a);
+  }
+  std::vector<char> trimmed(n, 0);
+  std::vector<int> ends;
+  for (int i = 0; i < n; ++i)
+    if (degree[i] <= 1) ends.push_back(i);
+  while (!ends.empty()) {
+    int u = ends.back();
+    ends.pop_back();
+    if (trimmed[u]) continue;
+    trimmed[u] = 1;
+    for (int v : nb[u])
+      if (!trimmed[v] && --degree[v] <= 1) ends.push_back(v);
+  }
+  double all = 0, loops = 0;
+  for (auto [a, b] : s.edges) {
+    double l = (s.nodes.row(a) - s.nodes.row(b)).norm();
+    all += l;
+    if (!trimmed[a] && !trimmed[b]) loops += l;
+  }
+  return all > 0 ? loops / all : 0.0;
+}
+
 struct OutJoint {
   Eigen::Vector3d pos;
   int parent;
@@ -244,10 +277,39 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
     adj[a].push_back({b, l});
     adj[b].push_back({a, l});
   }
-  // Root: the node of largest region volume (area x radius).
   int root = 0;
-  for (int i = 1; i < n; ++i)
-    if (stats.area[i] * stats.radius[i] > stats.area[root] * stats.radius[root]) root = i;
+  if (opt.root_smoothing > 0 && loop_fraction(s) >= opt.loop_fraction) {
+    // Root: the thickest place (the area-weighted mean radius of the regions within a
+    // Gaussian window along the curve); of the places within root_tie of that, the one
+    // nearest the bounding box's centre (the origin of the curve's coordinates).
+    const double sig = opt.root_smoothing;
+    std::vector<double> score(n, 0.0);
+    for (int i = 0; i < n; ++i) {
+      const std::vector<double> d = shortest_paths(adj, i);
+      double w = 0, sr = 0;
+      for (int j = 0; j < n; ++j) {
+        if (!(d[j] < 4 * sig)) continue;
+        double g = std::exp(-0.5 * (d[j] / sig) * (d[j] / sig)) * stats.area[j];
+        w += g;
+        sr += g * stats.radius[j];
+      }
+      score[i] = w > 0 ? sr / w : 0.0;
+    }
+    double best = *std::max_element(score.begin(), score.end());
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n; ++i) {
+      if (score[i] < (1 - opt.root_tie) * best) continue;
+      double c = s.nodes.row(i).norm();
+      if (c < nearest) {
+        nearest = c;
+        root = i;
+      }
+    }
+  } else {
+    // Root: the node of largest region volume (area x radius).
+    for (int i = 1; i < n; ++i)
+      if (stats.area[i] * stats.radius[i] > stats.area[root] * stats.radius[root]) root = i;
+  }
   // Shortest-path tree from the root: cuts every cycle.
   Tree t;
   t.parent.assign(n, -1);

@@ -36,6 +36,16 @@ struct JointTreeOptions {
   // A cycle shorter than this many local radii (the larger at its cut) is a loop inside a
   // limb, not a handle: of the two chains its cut leaves, the shorter is dropped.
   double cycle_radii = 12.0;
+  // The root is the node of largest region volume (area x radius): a torso. On a curve
+  // that is mostly loop (at least loop_fraction of its length on cycles: a knot, a ring)
+  // that node is a matter of sampling, so there the root is the thickest place: the node
+  // of largest area-weighted mean radius over a Gaussian window of root_smoothing (curve
+  // units: the pipeline's unit diagonal) along the curve; of the nodes within root_tie
+  // (a fraction) of that, the one nearest the origin (the pipeline's bounding-box centre).
+  // 0: off.
+  double root_smoothing = 0.1;
+  double root_tie = 0.04;
+  double loop_fraction = 0.75;
   // Branch points joined by a path shorter than this many local radii are merged.
   double merge_radii = 0.8;
   // If set, a bone whose samples leave the mesh (winding number <= 0.5) is split at the

@@ -643,6 +643,29 @@ TEST(Skeleton, GenusOneKnotTreeRunsAllRoundTheLoop) {
   }
 }
 
+// Where the knot's loop is cut stays put after one Loop subdivision: the root within 0.03
+// diagonals (measured 0.016) and the two leaves at the cut within 0.03 (0.018). The tube is
+// nearly uniform, so its node of largest region volume (the root on a tree) was a matter of
+// sampling: the root moved 0.22 and the leaves 0.185. JointTreeOptions::root_smoothing puts
+// the root of a curve that is mostly loop at its thickest place instead, the knot's three
+// lobes (within 0.8% of each other) told apart by their distance to the bounding box's
+// centre. The knot's joints still move 0.039 (issue 3's bound is 0.03): each band chain
+// runs half the loop from its leaf, and its joints drift 0.03-0.05 along it.
+TEST(Skeleton, GenusOneKnotCutStaysPutUnderSubdivision) {
+  const Mesh m = load("knot1.off");
+  RigOptions o;
+  o.compute_weights = false;
+  const Skeleton a = rig_mesh(m, o).skeleton;
+  const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
+  const double diag = diagonal(m.V);
+  EXPECT_LT((a.joints[0].position - b.joints[0].position).norm(), 0.03 * diag);
+  std::vector<int> la = leaves(a), lb = leaves(b);
+  ASSERT_EQ(la.size(), 2u);
+  ASSERT_EQ(lb.size(), 2u);
+  EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+            0.03 * diag);
+}
+
 TEST(Skeleton, DeterministicBytes) {
   Mesh m = load("homer.off");
   RigOptions o;
