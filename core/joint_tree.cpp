@@ -280,27 +280,35 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
   int root = 0;
   if (opt.root_smoothing > 0 && loop_fraction(s) >= opt.loop_fraction) {
     // Root: the thickest place (the area-weighted mean radius of the regions within a
-    // Gaussian window along the curve); of the places within root_tie of that, the one
-    // nearest the bounding box's centre (the origin of the curve's coordinates).
+    // Gaussian window along the curve): of the peaks of that (no higher node within the
+    // window's width) within root_tie of the highest, the one nearest the bounding box's
+    // centre (the origin of the curve's coordinates).
     const double sig = opt.root_smoothing;
     std::vector<double> score(n, 0.0);
+    std::vector<std::vector<int>> window(n);  // the nodes within sig along the curve
     for (int i = 0; i < n; ++i) {
       const std::vector<double> d = shortest_paths(adj, i);
       double w = 0, sr = 0;
       for (int j = 0; j < n; ++j) {
         if (!(d[j] < 4 * sig)) continue;
+        if (d[j] <= sig) window[i].push_back(j);
         double g = std::exp(-0.5 * (d[j] / sig) * (d[j] / sig)) * stats.area[j];
         w += g;
         sr += g * stats.radius[j];
       }
       score[i] = w > 0 ? sr / w : 0.0;
     }
+    auto higher = [&](int a, int b) {
+      return score[a] > score[b] || (score[a] == score[b] && a < b);
+    };
     double best = *std::max_element(score.begin(), score.end());
     double nearest = std::numeric_limits<double>::infinity();
     for (int i = 0; i < n; ++i) {
       if (score[i] < (1 - opt.root_tie) * best) continue;
+      bool peak = true;
+      for (int j : window[i]) peak = peak && !higher(j, i);
       double c = s.nodes.row(i).norm();
-      if (c < nearest) {
+      if (peak && c < nearest) {
         nearest = c;
         root = i;
       }

@@ -38,11 +38,11 @@ struct JointTreeOptions {
   double cycle_radii = 12.0;
   // The root is the node of largest region volume (area x radius): a torso. On a curve
   // that is mostly loop (at least loop_fraction of its length on cycles: a knot, a ring)
-  // that node is a matter of sampling, so there the root is the thickest place: the node
-  // of largest area-weighted mean radius over a Gaussian window of root_smoothing (curve
-  // units: the pipeline's unit diagonal) along the curve; of the nodes within root_tie
-  // (a fraction) of that, the one nearest the origin (the pipeline's bounding-box centre).
-  // 0: off.
+  // that node is a matter of sampling, so there the root is a thickest place: a peak (no
+  // higher node within root_smoothing) of the area-weighted mean radius over a Gaussian
+  // window of root_smoothing (curve units: the pipeline's unit diagonal) along the curve;
+  // of the peaks within root_tie (a fraction) of the highest, the one nearest the origin
+  // (the pipeline's bounding-box centre). 0: off.
   double root_smoothing = 0.1;
   double root_tie = 0.04;
   double loop_fraction = 0.75;

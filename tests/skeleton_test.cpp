@@ -22,9 +22,11 @@
 #include "core/exports.h"
 #include "core/fit.h"
 #include "core/intake.h"
+#include "core/joint_tree.h"
 #include "core/laplacian.h"
 #include "core/pipeline.h"
 #include "core/subdivide.h"
+#include "core/surgery.h"
 #include "core/winding_number.h"
 #include "tests/mesh_util.h"
 #include "tests/skeleton_expect.h"
@@ -641,6 +643,44 @@ TEST(Skeleton, GenusOneKnotTreeRunsAllRoundTheLoop) {
     }
     EXPECT_LT(worst, 0.15 * diagonal(m.V));
   }
+}
+
+// A ring curve skeleton (radius 0.4, 90 nodes) whose tube is thickest at three lobes
+// (radius 0.05 + 0.01 cos 3θ), centred off the origin so that the lobe at 240° is nearest
+// it; one node at a thin place (60°) has three times the region area of the others, as
+// surgery's sampling can give. The node of largest region volume is that node; on a loop
+// the root is the thickest place instead, and of the three near-equal lobes the one nearest
+// the origin (the pipeline's bounding-box centre).
+TEST(JointTree, LoopRootAtItsThickestPlace) {
+  const int n = 90;
+  const double pi = std::acos(-1.0);
+  const Eigen::Vector3d centre(0.12, 0.04, 0.0);
+  CurveSkeleton curve;
+  curve.nodes.resize(n, 3);
+  NodeStats stats;
+  stats.area.resize(n);
+  stats.radius.resize(n);
+  stats.points.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * pi * i / n;
+    curve.nodes.row(i) = (centre + 0.4 * Eigen::Vector3d(std::cos(a), std::sin(a), 0)).transpose();
+    stats.radius[i] = 0.05 + 0.01 * std::cos(3 * a);
+    stats.area[i] = (i == 15 ? 3.0 : 1.0) * 2 * pi * stats.radius[i] * (2 * pi * 0.4 / n);
+    curve.edges.push_back({std::min(i, (i + 1) % n), std::max(i, (i + 1) % n)});
+  }
+  std::sort(curve.edges.begin(), curve.edges.end());
+  curve.vertex_node = Eigen::VectorXi::Zero(0);
+  auto root_of = [&](const JointTreeOptions& o) {
+    return Eigen::Vector3d(build_joint_tree(curve, stats, o).joints[0].position);
+  };
+  const Eigen::Vector3d lobe = curve.nodes.row(60).transpose();  // 240°
+  JointTreeOptions opt;
+  EXPECT_LT((root_of(opt) - lobe).norm(), 0.03);
+  opt.root_smoothing = 0;  // the node of largest region volume
+  EXPECT_LT((root_of(opt) - Eigen::Vector3d(curve.nodes.row(15).transpose())).norm(), 1e-9);
+  opt.root_smoothing = 0.1;
+  opt.loop_fraction = 1.01;  // never a loop: the same
+  EXPECT_LT((root_of(opt) - Eigen::Vector3d(curve.nodes.row(15).transpose())).norm(), 1e-9);
 }
 
 // Where the knot's loop is cut stays put after one Loop subdivision: the root within 0.03
