@@ -228,35 +228,71 @@ void douglas_peucker(const std::vector<Eigen::Vector3d>& p, const std::vector<do
 
 // The share of the curve's length on its cycles (what is left after ends are trimmed away
 // repeatedly): 1 for a ring, 0 for a tree.
-double loop_fraction(const CurveSkeleton& s) {
-  const int n = int(s.nodes.rows());
-  std::vector<int> degree(n, 0);
-  std::vector<std::vector<int>> nb(n);
-  for (auto [a, b] : s.edges) {
-    ++degree[a];
-    ++degree[b];
-    nb[a].push_back(b);
-    nb[b].push_back(a);
-  }
+double loop_fraction(const EdgeGraph& adj) {
+  const int n = int(adj.size());
+  std::vector<int> degree(n);
   std::vector<char> trimmed(n, 0);
   std::vector<int> ends;
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
+    degree[i] = int(adj[i].size());
     if (degree[i] <= 1) ends.push_back(i);
+  }
   while (!ends.empty()) {
     int u = ends.back();
     ends.pop_back();
     if (trimmed[u]) continue;
     trimmed[u] = 1;
-    for (int v : nb[u])
+    for (auto [v, l] : adj[u])
       if (!trimmed[v] && --degree[v] <= 1) ends.push_back(v);
   }
-  double all = 0, loops = 0;
-  for (auto [a, b] : s.edges) {
-    double l = (s.nodes.row(a) - s.nodes.row(b)).norm();
-    all += l;
-    if (!trimmed[a] && !trimmed[b]) loops += l;
-  }
+  double all = 0, loops = 0;  // each edge is seen from both ends
+  for (int u = 0; u < n; ++u)
+    for (auto [v, l] : adj[u]) {
+      all += l;
+      if (!trimmed[u] && !trimmed[v]) loops += l;
+    }
   return all > 0 ? loops / all : 0.0;
+}
+
+// The root of a curve that is mostly loop (JointTreeOptions::root_smoothing): of the peaks
+// of the area-weighted mean radius over a Gaussian window along the curve (no higher node
+// within the window's width) within root_tie of the highest, the one nearest the bounding
+// box's centre (the origin of the curve's coordinates).
+int loop_root(const CurveSkeleton& s, const NodeStats& stats, const EdgeGraph& adj,
+              const JointTreeOptions& opt) {
+  const int n = int(adj.size());
+  const double sig = opt.root_smoothing;
+  std::vector<double> score(n, 0.0);
+  std::vector<std::vector<int>> window(n);  // the nodes within sig along the curve
+  for (int i = 0; i < n; ++i) {
+    const std::vector<double> d = shortest_paths(adj, i);
+    double w = 0, sr = 0;
+    for (int j = 0; j < n; ++j) {
+      if (!(d[j] < 4 * sig)) continue;
+      if (d[j] <= sig) window[i].push_back(j);
+      double g = std::exp(-0.5 * (d[j] / sig) * (d[j] / sig)) * stats.area[j];
+      w += g;
+      sr += g * stats.radius[j];
+    }
+    score[i] = w > 0 ? sr / w : 0.0;
+  }
+  auto higher = [&](int a, int b) {
+    return score[a] > score[b] || (score[a] == score[b] && a < b);
+  };
+  const double best = *std::max_element(score.begin(), score.end());
+  double nearest = std::numeric_limits<double>::infinity();
+  int root = 0;
+  for (int i = 0; i < n; ++i) {
+    if (score[i] < (1 - opt.root_tie) * best) continue;
+    bool peak = true;
+    for (int j : window[i]) peak = peak && !higher(j, i);
+    double c = s.nodes.row(i).norm();
+    if (peak && c < nearest) {
+      nearest = c;
+      root = i;
+    }
+  }
+  return root;
 }
 
 struct OutJoint {
@@ -278,41 +314,8 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
     adj[b].push_back({a, l});
   }
   int root = 0;
-  if (opt.root_smoothing > 0 && loop_fraction(s) >= opt.loop_fraction) {
-    // Root: the thickest place (the area-weighted mean radius of the regions within a
-    // Gaussian window along the curve): of the peaks of that (no higher node within the
-    // window's width) within root_tie of the highest, the one nearest the bounding box's
-    // centre (the origin of the curve's coordinates).
-    const double sig = opt.root_smoothing;
-    std::vector<double> score(n, 0.0);
-    std::vector<std::vector<int>> window(n);  // the nodes within sig along the curve
-    for (int i = 0; i < n; ++i) {
-      const std::vector<double> d = shortest_paths(adj, i);
-      double w = 0, sr = 0;
-      for (int j = 0; j < n; ++j) {
-        if (!(d[j] < 4 * sig)) continue;
-        if (d[j] <= sig) window[i].push_back(j);
-        double g = std::exp(-0.5 * (d[j] / sig) * (d[j] / sig)) * stats.area[j];
-        w += g;
-        sr += g * stats.radius[j];
-      }
-      score[i] = w > 0 ? sr / w : 0.0;
-    }
-    auto higher = [&](int a, int b) {
-      return score[a] > score[b] || (score[a] == score[b] && a < b);
-    };
-    double best = *std::max_element(score.begin(), score.end());
-    double nearest = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < n; ++i) {
-      if (score[i] < (1 - opt.root_tie) * best) continue;
-      bool peak = true;
-      for (int j : window[i]) peak = peak && !higher(j, i);
-      double c = s.nodes.row(i).norm();
-      if (peak && c < nearest) {
-        nearest = c;
-        root = i;
-      }
-    }
+  if (opt.root_smoothing > 0 && loop_fraction(adj) >= opt.loop_fraction) {
+    root = loop_root(s, stats, adj, opt);
   } else {
     // Root: the node of largest region volume (area x radius).
     for (int i = 1; i < n; ++i)
