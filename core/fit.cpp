@@ -297,12 +297,14 @@ int nearest_on_path(const std::vector<int>& path, const std::vector<double>& d, 
 // at the leaf's end; prev: its shortest-path tree): joint i (i = 0 next to the leaf) at the
 // centroid of the band of width 2h around distance ts[i], the band taken from the shortest
 // path from top_vertex (the vertex at the top's end); on the straight line leaf-top, at
-// ts[i] over top_vertex's distance (evenly when that is 0), where that centroid is not inside.
+// ts[i] over top_vertex's distance (evenly when that is 0), where that centroid is not inside
+// by the margin (with `shallow`: not inside at all; the fit moves shallow joints in later,
+// and on a thin curved horn the line is far off).
 std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& w,
                                          const std::vector<double>& d, const std::vector<int>& prev,
                                          int top_vertex, const Eigen::Vector3d& top,
                                          const Eigen::Vector3d& leaf, const std::vector<double>& ts,
-                                         double h) {
+                                         double h, bool shallow = false) {
   const std::vector<int> path = path_to_source(prev, top_vertex);
   const double D = d[path.front()];
   std::vector<char> seen(S.V.rows(), 0);
@@ -311,7 +313,8 @@ std::vector<Eigen::Vector3d> band_joints(const Surface& S, const WindingNumber& 
     const double t = ts[i];
     const Eigen::Vector3d mid = band_centroid(S, d, nearest_on_path(path, d, t), t, h, seen);
     const double f = D > 0 && std::isfinite(D) ? std::min(t / D, 1.0) : (i + 1.0) / (ts.size() + 1);
-    out[i] = deep_inside(w, mid, S.margin()) ? mid : Eigen::Vector3d(leaf + f * (top - leaf));
+    const bool in = shallow ? is_inside(w, mid) : deep_inside(w, mid, S.margin());
+    out[i] = in ? mid : Eigen::Vector3d(leaf + f * (top - leaf));
   }
   return out;
 }
@@ -379,7 +382,10 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   gopt.min_persistence = opt.tip_persistence * S.diag;
   gopt.plateau = opt.tip_plateau * S.diag;
   std::vector<GeodesicTip> tips = geodesic_tips(S.V, graph, gopt);
-  add_fine_tips(S, fine_tips, opt.fine_tip_apart, tips);  // they claim by the maxima
+  std::vector<FineTip> strong;  // the fine tips may go lower, for drop_twigs
+  for (const FineTip& t : fine_tips)
+    if (t.persistence >= opt.tip_persistence * S.diag) strong.push_back(t);
+  add_fine_tips(S, strong, opt.fine_tip_apart, tips);  // they claim by the maxima
   for (GeodesicTip& t : tips) t.vertex = t.centre;
   std::vector<char> taken(nj, 0);  // leaves that cover a tip
   for (const GeodesicTip& tip : tips) {
@@ -449,12 +455,57 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   }
 }
 
+// twig_length: end branches shorter than that with no tip of twig_tip_persistence within
+// twig_tip_reach of their leaf are flagged gone, but the last end branch of a junction.
+void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOptions& opt,
+                const std::vector<FineTip>& fine_tips) {
+  if (!(opt.twig_length > 0)) return;
+  std::vector<Eigen::Vector3d> tips;
+  for (const FineTip& t : fine_tips)
+    if (t.persistence >= opt.twig_tip_persistence * S.diag) tips.push_back(t.position);
+  if (fine_tips.empty()) {
+    GeodesicTipsOptions gopt;
+    gopt.min_persistence = opt.twig_tip_persistence * S.diag;
+    for (const GeodesicTip& t : geodesic_tips(S.V, graph, gopt))
+      tips.push_back(S.V.row(t.vertex).transpose());
+  }
+  std::vector<int> nchild = child_counts(k);
+  std::vector<int> drop;
+  for (int leaf = 1; leaf < int(k.pos.size()); ++leaf) {
+    if (nchild[leaf] != 0 || k.gone[leaf] || k.parent[leaf] < 0) continue;
+    std::vector<int> branch = {leaf};  // the leaf up to the junction (or root), exclusive
+    double length = (k.pos[leaf] - k.pos[k.parent[leaf]]).norm();
+    int x = leaf;
+    while (k.parent[x] > 0 && nchild[k.parent[x]] == 1) {
+      x = k.parent[x];
+      branch.push_back(x);
+      length += (k.pos[x] - k.pos[k.parent[x]]).norm();
+    }
+    const int top = k.parent[x];
+    if (nchild[top] < 2 || length >= opt.twig_length * S.diag) continue;
+    bool tipped = false;
+    for (const Eigen::Vector3d& t : tips)
+      tipped = tipped || (t - k.pos[leaf]).norm() <= opt.twig_tip_reach * S.diag;
+    if (tipped) continue;
+    drop.insert(drop.end(), branch.begin(), branch.end());
+    --nchild[top];
+  }
+  for (int j : drop) k.gone[j] = 1;
+}
+
 // Where an end branch's band chain ends: the surface vertex nearest the branch's top, or
 // (radii > 0) among the vertices within `radii` times that distance of the top, the one
 // whose geodesic distance d is nearest the area-weighted mean of theirs.
 int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen::Vector3d& top,
                      double radii) {
-  const int nearest = S.nearest(top);
+  int nearest = S.nearest(top);
+  if (!std::isfinite(d[nearest])) {  // blocked (a rerouted path): the nearest one reached
+    double best = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < S.V.rows(); ++v) {
+      const double e = (S.V.row(v).transpose() - top).squaredNorm();
+      if (std::isfinite(d[v]) && e < best) best = e, nearest = v;
+    }
+  }
   if (!(radii > 0) || !std::isfinite(d[nearest])) return nearest;
   const double r = radii * (S.V.row(nearest).transpose() - top).norm();
   std::vector<int> near;
@@ -601,7 +652,7 @@ void band_chains(const Surface& S, const EdgeGraph& graph, DistanceFields& field
     std::vector<double> ts;
     for (int i = 0; i < m; ++i) ts.push_back(anchor && i == m - 1 ? D : step * (i + 1));
     const std::vector<Eigen::Vector3d> x =
-        band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], ts, 0.5 * step);
+        band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], ts, 0.5 * step, true);
     int parent = top;
     const double min_bone = opt.min_bone * S.diag;
     for (int i = m - 1; i >= 0; --i) {  // from the top down; none by the joint above or the leaf
@@ -737,10 +788,73 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
   for (const auto& [j, p] : moves) k.pos[j] = p;
 }
 
+// The area centroid of the cross-section of the closed mesh (V, F) by the plane through p
+// normal to the unit vector u: of the loops the plane cuts, the smallest one around p.
+// False when p lies in none, or the cut is not a set of closed loops.
+bool section_centroid(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& p,
+                      const Eigen::Vector3d& u, Eigen::Vector3d& out) {
+  std::vector<double> side(V.rows());
+  for (int v = 0; v < V.rows(); ++v) side[v] = (V.row(v).transpose() - p).dot(u);
+  auto above = [&](int v) { return side[v] >= 0; };
+  std::map<std::pair<int, int>, int> crossing;  // mesh edge -> cut point
+  std::vector<Eigen::Vector3d> point;
+  std::vector<std::vector<int>> link;  // per cut point: the cut points it joins (two)
+  auto cut = [&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    auto [it, added] = crossing.try_emplace({a, b}, int(point.size()));
+    if (added) {
+      const double t = side[a] / (side[a] - side[b]);
+      point.push_back(V.row(a).transpose() + t * (V.row(b) - V.row(a)).transpose());
+      link.emplace_back();
+    }
+    return it->second;
+  };
+  for (int f = 0; f < F.rows(); ++f) {
+    std::vector<int> ends;
+    for (int c = 0; c < 3; ++c)
+      if (above(F(f, c)) != above(F(f, (c + 1) % 3)))
+        ends.push_back(cut(F(f, c), F(f, (c + 1) % 3)));
+    if (ends.empty()) continue;
+    link[ends[0]].push_back(ends[1]);  // a triangle is crossed on no edge or on two
+    link[ends[1]].push_back(ends[0]);
+  }
+  for (const auto& l : link)
+    if (l.size() != 2) return false;
+  const Eigen::Vector3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+  std::vector<char> used(point.size(), 0);
+  double smallest = std::numeric_limits<double>::infinity();
+  for (size_t start = 0; start < point.size(); ++start) {
+    if (used[start]) continue;
+    std::vector<Eigen::Vector2d> loop;  // in the plane, around p
+    for (int prev = -1, at = int(start); !used[at];) {
+      used[at] = 1;
+      loop.push_back({(point[at] - p).dot(e1), (point[at] - p).dot(e2)});
+      const int next = link[at][0] != prev ? link[at][0] : link[at][1];
+      prev = at, at = next;
+    }
+    double area2 = 0, cx = 0, cy = 0;  // twice the signed area; centroid sums
+    bool around = false;               // p inside (crossing parity of a ray along +e1)
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const Eigen::Vector2d& a = loop[i];
+      const Eigen::Vector2d& b = loop[(i + 1) % loop.size()];
+      const double c = a.x() * b.y() - b.x() * a.y();
+      area2 += c, cx += (a.x() + b.x()) * c, cy += (a.y() + b.y()) * c;
+      if ((a.y() > 0) != (b.y() > 0) && a.x() - a.y() * (b.x() - a.x()) / (b.y() - a.y()) > 0)
+        around = !around;
+    }
+    if (!around || area2 == 0 || !(std::abs(area2) < smallest)) continue;
+    smallest = std::abs(area2);
+    out = p + (cx / (3 * area2)) * e1 + (cy / (3 * area2)) * e2;
+  }
+  return std::isfinite(smallest);
+}
+
 // inner_resample: an inner branch's interior joints replaced by joints along its bones at
 // multiples of chain_spacing from its upper junction, the last at least inner_end_gap
-// spacings short of the lower one.
-void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
+// spacings short of the lower one; with inner_section_reach, each at its cross-section's
+// centroid.
+void resample_inner(const Surface& S, const Eigen::MatrixXi& F, const WindingNumber& w, Work& k,
+                    const FitOptions& opt) {
   if (!opt.inner_resample || !(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
   const std::vector<int> nchild = child_counts(k);
@@ -762,14 +876,23 @@ void resample_inner(const Surface& S, Work& k, const FitOptions& opt) {
     if (opt.max_joints > 0)  // the replaced joints make room
       m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
     for (int o : old) k.gone[o] = 1;
-    int parent = a;
-    size_t seg = 1;
-    for (int i = 1; i <= m; ++i) {
-      const double s = step * i;
+    auto along = [&](double s) {  // the point at length s along the line
+      s = std::clamp(s, 0.0, length);
+      size_t seg = 1;
       while (seg + 1 < line.size() && at[seg] < s) ++seg;
       const double l = at[seg] - at[seg - 1];
       const double f = l > 0 ? (s - at[seg - 1]) / l : 0.0;
-      parent = k.add(line[seg - 1] + f * (line[seg] - line[seg - 1]), parent);
+      return Eigen::Vector3d(line[seg - 1] + f * (line[seg] - line[seg - 1]));
+    };
+    int parent = a;
+    for (int i = 1; i <= m; ++i) {
+      Eigen::Vector3d q = along(step * i), c;
+      const Eigen::Vector3d u = along(step * (i + 1)) - along(step * (i - 1));
+      if (opt.inner_section_reach > 0 && u.norm() > 0 &&
+          section_centroid(S.V, F, q, u.normalized(), c) &&
+          (c - q).norm() <= opt.inner_section_reach * S.diag && deep_inside(w, c, S.margin()))
+        q = c;
+      parent = k.add(q, parent);
     }
     k.parent[b] = parent;
   }
@@ -907,6 +1030,15 @@ void validate(const FitOptions& o) {
   if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
   if (!(o.medial_reach == 0 || (o.medial_reach >= 0.01 && o.medial_reach <= 1)))
     bad("medial_reach must be 0 (off) or in 0.01..1");
+  if (!(o.inner_section_reach == 0 ||
+        (o.inner_section_reach >= 0.01 && o.inner_section_reach <= 1)))
+    bad("inner_section_reach must be 0 (off) or in 0.01..1");
+  if (!(o.twig_length == 0 || (o.twig_length >= 0.01 && o.twig_length <= 1)))
+    bad("twig_length must be 0 (off) or in 0.01..1");
+  if (!(o.twig_tip_persistence >= 0.001 && o.twig_tip_persistence <= 1))
+    bad("twig_tip_persistence must be in 0.001..1");
+  if (!(o.twig_tip_reach >= 0.001 && o.twig_tip_reach <= 1))
+    bad("twig_tip_reach must be in 0.001..1");
 }
 
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
@@ -920,11 +1052,12 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   extend_leaves(S, inside, vertex_joint, k, opt);
   const EdgeGraph graph = edge_graph(V, F);
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt, fine_tips);
+  drop_twigs(S, graph, k, opt, fine_tips);
   merge_junctions(S, vertex_joint, k, opt);
   DistanceFields fields(graph);  // from the leaves
   junction_saddles(S, fields, inside, k, opt);
   band_chains(S, graph, fields, inside, vertex_joint, k, opt);
-  resample_inner(S, k, opt);
+  resample_inner(S, F, inside, k, opt);
   const std::vector<int> nchild = child_counts(k);
   for (size_t j = 0; j < k.pos.size(); ++j) {
     Eigen::Vector3d m;

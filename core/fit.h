@@ -103,6 +103,22 @@ struct FitOptions {
   // does so next to a junction, not halfway along as with an even spread.
   bool inner_resample = false;
   double inner_end_gap = 0.3;
+  // 0: off. Else each joint placed by inner_resample moves to the area centroid of the
+  // mesh's cross-section through it (the plane normal to the branch over a spacing either
+  // side; of the loops it cuts, the innermost around the joint) when that is inside and
+  // within this reach (diagonals): the joint tree's polyline keeps a bend where it deviates
+  // more than bend_radii, so a spine bends on one sampling and not on another (cow: 0.047).
+  double inner_section_reach = 0.0;
+  // 0: off. Else, after the leaves move to their tips, an end branch shorter than this
+  // (diagonals, along its bones up to its junction) whose leaf has no geodesic tip of at
+  // least twig_tip_persistence within twig_tip_reach is dropped, but the last branch of its
+  // junction: a twig surgery left on a broad part (a rump, the side of a head) that comes
+  // and goes with the sampling. The tips are the fine tips when given (they keep thin ends
+  // that the remeshed proxy flattens), else those of V. Measured on the input meshes:
+  // camel's rump twig has none of 0.02; the elephant's feet 0.054, cow's ears 0.044-0.059.
+  double twig_length = 0.0;
+  double twig_tip_persistence = 0.045;
+  double twig_tip_reach = 0.09;
   // 0: off. Else a joint added where a bone leaves the mesh must lie within this many bone
   // lengths of the bone's point farthest out (the cross-section middle found from the
   // surface can be far off the bone: from a crotch it is up in the pelvis).
@@ -115,7 +131,8 @@ struct FitOptions {
 // the bad one: chain_spacing 0 or 0.01..1, junction_merge_radii 0 or 0.1..5,
 // junction_saddle_width 0 or 0.001..0.1, chain_top_anchor 0..2, split_reach 0 or 0.1..10,
 // min_bone 0.0001..0.05, medial_reach 0 or 0.01..1, tip_plateau 0 or 0.001..0.1,
-// inner_end_gap 0..1.
+// inner_end_gap 0..1, inner_section_reach 0 or 0.01..1, twig_length 0 or 0.01..1,
+// twig_tip_persistence 0.001..1, twig_tip_reach 0.001..1.
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

@@ -2,6 +2,7 @@
 // joint tree, weights), each timed.
 #include "core/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -137,6 +138,9 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   if (options.remesh_proxy && options.fine_tips && fopt.tip_persistence > 0) {  // else unused
     GeodesicTipsOptions gopt;
     gopt.min_persistence = fopt.tip_persistence;  // V has a unit diagonal
+    // The fit's twig rule takes weaker tips too (leaves_to_tips keeps to tip_persistence).
+    if (fopt.twig_length > 0)
+      gopt.min_persistence = std::min(gopt.min_persistence, fopt.twig_tip_persistence);
     for (const GeodesicTip& t : geodesic_tips(DV, DF, gopt))
       fine.push_back({DV.row(t.vertex).transpose(), t.persistence});
   }

@@ -16,8 +16,10 @@ namespace meshrig {
 // The fit rules of the stable extraction (the default; see set_extraction): band chains
 // (chain_spacing 0.06) ending at the band nearest their top (chain_top_anchor 0.3), junction
 // clusters (junction_merge_radii 0.95) at their saddle bands (junction_saddle_width 0.01),
-// inner branches resampled from their upper junction (inner_resample), tips at the centres
-// of their tops (tip_plateau 0.01), split_reach 0.5, min_bone 0.015 and medial_reach 0.05.
+// inner branches resampled from their upper junction (inner_resample) at their
+// cross-sections' centroids (inner_section_reach 0.1), tips at the centres of their tops
+// (tip_plateau 0.01), tipless twigs dropped (twig_length 0.16), split_reach 0.5, min_bone
+// 0.015 and medial_reach 0.05.
 // FitOptions' own defaults are the qem extraction's.
 // The fields that differ between the extractions, set for one: the stable values above, or
 // FitOptions' defaults (qem). The rest of `f` (a caller's own settings) stays.
@@ -32,6 +34,8 @@ inline void set_fit_mode(FitOptions& f, bool stable) {
   f.split_reach = stable ? 0.5 : qem.split_reach;
   f.min_bone = stable ? 0.015 : qem.min_bone;
   f.medial_reach = stable ? 0.05 : qem.medial_reach;
+  f.inner_section_reach = stable ? 0.1 : qem.inner_section_reach;
+  f.twig_length = stable ? 0.16 : qem.twig_length;
 }
 
 inline FitOptions stable_fit() {
