@@ -16,6 +16,7 @@
 #include "core/cross_section.h"
 #include "core/edge_graph.h"
 #include "core/error.h"
+#include "core/fast_marching.h"
 #include "core/geodesic_tips.h"
 #include "core/point_grid.h"
 #include "core/union_find.h"
@@ -523,11 +524,23 @@ int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen
 }
 
 // Geodesic distances (with shortest-path trees) from surface vertices, each computed once:
-// the junction saddles and the band chains both start from the leaves, which stay put
-// between them.
+// the junction saddles (and the band chains, when they do not march) both start from the
+// leaves, which stay put between them. Along edges (Dijkstra), or with the mesh given, by
+// fast marching.
 class DistanceFields {
  public:
-  explicit DistanceFields(const EdgeGraph& graph) : graph_(graph) {}
+  explicit DistanceFields(const EdgeGraph& graph, const Eigen::MatrixXd* V = nullptr,
+                          const Eigen::MatrixXi* F = nullptr)
+      : graph_(graph), V_(V), F_(F) {
+    if (V_ && F_) faces_ = vertex_faces(*F_, V_->rows());
+  }
+
+  // Not kept: from source, around the blocked vertices.
+  std::vector<double> compute(int source, std::vector<int>* prev,
+                              const std::vector<char>* blocked = nullptr) const {
+    if (V_ && F_) return fast_marching(*V_, *F_, faces_, source, prev, blocked);
+    return shortest_paths(graph_, source, prev, blocked);
+  }
 
   struct Field {
     std::vector<double> d;
@@ -551,11 +564,14 @@ class DistanceFields {
  private:
   Field& get(int source) {
     auto [it, fresh] = fields_.try_emplace(source);
-    if (fresh) it->second.d = shortest_paths(graph_, source, &it->second.prev);
+    if (fresh) it->second.d = compute(source, &it->second.prev);
     return it->second;
   }
 
   const EdgeGraph& graph_;
+  const Eigen::MatrixXd* V_;
+  const Eigen::MatrixXi* F_;
+  std::vector<std::vector<int>> faces_;  // per vertex, when marching
   std::map<int, Field> fields_;
 };
 
@@ -587,9 +603,8 @@ std::vector<int> subtree_below(const Work& k, int top) {
 // centroids of the geodesic distance from the leaf's nearest surface vertex, at multiples of
 // chain_spacing up to chain_top_gap spacings short of the branch top (intrinsic, so the same
 // for any sampling of the same surface).
-void band_chains(const Surface& S, const EdgeGraph& graph, DistanceFields& fields,
-                 const WindingNumber& w, const Eigen::VectorXi& vertex_joint, Work& k,
-                 const FitOptions& opt) {
+void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& w,
+                 const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
   const std::vector<int> nchild = child_counts(k);
@@ -618,7 +633,7 @@ void band_chains(const Surface& S, const EdgeGraph& graph, DistanceFields& field
       if (through) {
         std::vector<char> blocked(S.V.rows());
         for (int v = 0; v < S.V.rows(); ++v) blocked[v] = elsewhere(v);
-        rerouted.d = shortest_paths(graph, source, &rerouted.prev, &blocked);
+        rerouted.d = fields.compute(source, &rerouted.prev, &blocked);
         top_vertex = chain_top_vertex(S, rerouted.d, k.pos[top], opt.chain_top_radii);
       }
     }
@@ -996,7 +1011,9 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   merge_junctions(S, vertex_joint, k, opt);
   DistanceFields fields(graph);  // from the leaves
   junction_saddles(S, fields, inside, k, opt);
-  band_chains(S, graph, fields, inside, vertex_joint, k, opt);
+  const bool march = opt.chain_fast_marching;
+  DistanceFields marched(graph, march ? &V : nullptr, march ? &F : nullptr);
+  band_chains(S, march ? marched : fields, inside, vertex_joint, k, opt);
   resample_inner(S, F, inside, k, opt);
   const std::vector<int> nchild = child_counts(k);
   for (size_t j = 0; j < k.pos.size(); ++j) {

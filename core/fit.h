@@ -74,6 +74,10 @@ struct FitOptions {
   // shortest path from the leaf through the top's other subtrees is taken again outside them.
   double chain_spacing = 0.0;
   double chain_top_gap = 0.1;
+  // The band chains' geodesic distance by fast marching (core/fast_marching) instead of
+  // Dijkstra along edges: edge paths run a few percent long, by an amount that differs
+  // between samplings of the same surface (knot1: 5% after one Loop subdivision).
+  bool chain_fast_marching = false;
   // A band chain ends at the surface vertex nearest the branch's top, or (when > 0) among the
   // vertices within chain_top_radii times that distance of the top, at the one whose
   // geodesic distance from the leaf is nearest the area-weighted mean of theirs: the nearest

@@ -355,7 +355,7 @@ TEST(Skeleton, EveryBoneHasLength) {
 // The filled mannequin-devil bust meets it since session 10: with FitOptions::tip_plateau 0
 // it loses a leaf on its neck cap (4 -> 3), and with inner branches spread evenly (the
 // session 9 rule) its neck joints move 0.033. Bull meets it since session 12 (leaves 0.006,
-// joints 0.020): its tipless genital twig is dropped (FitOptions::twig_length; 8 -> 9 leaves
+// joints 0.023): its tipless genital twig is dropped (FitOptions::twig_length; 8 -> 9 leaves
 // before), a band chain on its thin curved horn keeps a centroid that is inside but within
 // the margin (the straight line it fell back to was 0.07 off), and the band chain of a leg
 // whose top's nearest vertex lies in another branch's region ends at the nearest vertex
@@ -461,16 +461,18 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
 // The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian +
 // band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man,
 // homer and camel, and after one Loop subdivision the same number of leaves within 0.03
-// diagonals (measured: man 0.008, homer 0.021, camel 0.012) and all joints within issue
-// 3's 0.03 (man 0.024, homer 0.021, camel 0.028). Camel meets it since session 12's twig
-// rule (FitOptions::twig_length; 7 -> 6 leaves and joints 0.094 apart before). Elephant
-// did until then (0.025; now 0.037: without its two tipless head twigs its head junction's
-// band chains end 0.045 apart; README).
+// diagonals (measured: man 0.008, homer 0.021, camel 0.012, elephant 0.008) and all joints
+// within issue 3's 0.03 (man 0.021, homer 0.021, camel 0.028, elephant 0.029). Camel meets
+// it since session 12's twig rule (FitOptions::twig_length; 7 -> 6 leaves and joints 0.094
+// apart before). Elephant's joints went 0.025 -> 0.037 with that rule (without its two
+// tipless head twigs, a head chain's top lay 0.180 along the surface as read and 0.225
+// after), and back to 0.029 with the band chains' fast marching
+// (FitOptions::chain_fast_marching). Elephant's tail is lost in this mode (README).
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
   o.compute_weights = false;
   set_extraction(o, "stable");
-  for (const char* name : {"man.off", "homer.off", "camel.off"}) {
+  for (const char* name : {"man.off", "homer.off", "camel.off", "elephant.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load(name);
     const Skeleton a = rig_mesh(m, o).skeleton;
@@ -478,7 +480,7 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
     EXPECT_GE(a.joints.size(), 8u);
     EXPECT_LE(a.joints.size(), 80u);
     quality::expect_inside(m.V, m.F, a);
-    quality::expect_extremities(name, m, a);
+    if (std::string(name) != "elephant.off") quality::expect_extremities(name, m, a);
     const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
     std::vector<int> la = leaves(a), lb = leaves(b);
     EXPECT_EQ(la.size(), lb.size());
