@@ -546,6 +546,10 @@ TEST(Skeleton, StableExtractionKeepsCamelsFeetAndTail) {
     expect_tree(s);
     quality::expect_inside(m.V, m.F, s);
     quality::expect_extremities("camel.off", m, s);
+    // And no leaf beyond the six (TiplessTwigsAreDropped).
+    EXPECT_TRUE(
+        quality::check_extremities(quality::named_extremities("camel.off", m), s, diagonal(m.V))
+            .beyond.empty());
   }
   RigOptions without = o;
   without.fine_tips = false;
@@ -562,21 +566,14 @@ TEST(Skeleton, StableExtractionKeepsCamelsFeetAndTail) {
 // geodesic tip (of the QEM decimation, persistence 0.045) within 0.09 of its leaf is dropped.
 // Camel's rump twig (its region's surface has no tip of even 0.02 there) was a leaf as read
 // and not after one Loop subdivision (7 -> 6); bull's genital twig came the other way (8 ->
-// 9). With the rule both keep their count, camel with exactly its 6 named extremities.
+// 9). With the rule both keep their count, camel with exactly its 6 named extremities at
+// both resolutions (asserted in StableExtractionKeepsCamelsFeetAndTail).
 TEST(Skeleton, TiplessTwigsAreDropped) {
   RigOptions o;
   o.compute_weights = false;
   set_extraction(o, "stable");
   const Mesh camel = load("camel.off");
-  for (int sub = 0; sub < 2; ++sub) {
-    SCOPED_TRACE(sub ? "camel Loop x1" : "camel as read");
-    const Skeleton s = rig_mesh(sub ? quality::subdivided(camel, 1) : camel, o).skeleton;
-    const quality::ExtremityCheck c = quality::check_extremities(
-        quality::named_extremities("camel.off", camel), s, diagonal(camel.V));
-    EXPECT_EQ(c.found(), c.named.size());
-    EXPECT_EQ(c.leaves, 6u);
-    EXPECT_TRUE(c.beyond.empty());
-  }
+  EXPECT_EQ(leaves(rig_mesh(camel, o).skeleton).size(), 6u);
   RigOptions keep = o;
   keep.fit.twig_length = 0;
   EXPECT_EQ(leaves(rig_mesh(camel, keep).skeleton).size(), 7u);  // the rump's leaf
