@@ -81,11 +81,20 @@ struct Surface {
   double margin_diagonals = 0.005;
 
   int nearest(const Eigen::Vector3d& q) const {
-    int best = 0;
+    return nearest(q, [](int) { return true; });
+  }
+
+  // The nearest vertex that `accept` takes (-1: none).
+  template <class Accept>
+  int nearest(const Eigen::Vector3d& q, Accept accept) const {
+    int best = -1;
     double bd = std::numeric_limits<double>::infinity();
     for (int v = 0; v < V.rows(); ++v) {
       double d = (V.row(v).transpose() - q).squaredNorm();
-      if (d < bd) { bd = d; best = v; }
+      if (d < bd && accept(v)) {
+        bd = d;
+        best = v;
+      }
     }
     return best;
   }
@@ -475,15 +484,11 @@ void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOpti
   std::vector<int> drop;
   for (int leaf = 1; leaf < int(k.pos.size()); ++leaf) {
     if (nchild[leaf] != 0 || k.gone[leaf] || k.parent[leaf] < 0) continue;
-    std::vector<int> branch = {leaf};  // the leaf up to the junction (or root), exclusive
-    double length = (k.pos[leaf] - k.pos[k.parent[leaf]]).norm();
-    int x = leaf;
-    while (k.parent[x] > 0 && nchild[k.parent[x]] == 1) {
-      x = k.parent[x];
-      branch.push_back(x);
-      length += (k.pos[x] - k.pos[k.parent[x]]).norm();
-    }
-    const int top = k.parent[x];
+    std::vector<int> branch = {leaf};  // the leaf up to its junction (or the root), exclusive
+    int top = k.parent[leaf];
+    while (top > 0 && nchild[top] == 1) branch.push_back(top), top = k.parent[top];
+    double length = 0;
+    for (int j : branch) length += (k.pos[j] - k.pos[k.parent[j]]).norm();
     if (nchild[top] < 2 || length >= opt.twig_length * S.diag) continue;
     bool tipped = false;
     for (const Eigen::Vector3d& t : tips)
@@ -495,20 +500,15 @@ void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOpti
   for (int j : drop) k.gone[j] = 1;
 }
 
-// Where an end branch's band chain ends: the surface vertex nearest the branch's top, or
-// (radii > 0) among the vertices within `radii` times that distance of the top, the one
-// whose geodesic distance d is nearest the area-weighted mean of theirs.
+// Where an end branch's band chain ends: of the surface vertices d reaches, the one nearest
+// the branch's top, or (radii > 0) among the vertices within `radii` times that distance of
+// the top, the one whose geodesic distance d is nearest the area-weighted mean of theirs.
 int chain_top_vertex(const Surface& S, const std::vector<double>& d, const Eigen::Vector3d& top,
                      double radii) {
-  int nearest = S.nearest(top);
-  if (!std::isfinite(d[nearest])) {  // blocked (a rerouted path): the nearest one reached
-    double best = std::numeric_limits<double>::infinity();
-    for (int v = 0; v < S.V.rows(); ++v) {
-      const double e = (S.V.row(v).transpose() - top).squaredNorm();
-      if (std::isfinite(d[v]) && e < best) best = e, nearest = v;
-    }
-  }
-  if (!(radii > 0) || !std::isfinite(d[nearest])) return nearest;
+  // The nearest vertex the paths reach: a rerouted path may block the one nearest the top.
+  const int nearest = S.nearest(top, [&](int v) { return std::isfinite(d[v]); });
+  if (nearest < 0) return S.nearest(top);
+  if (!(radii > 0)) return nearest;
   const double r = radii * (S.V.row(nearest).transpose() - top).norm();
   std::vector<int> near;
   double sum = 0, area = 0;
