@@ -9,14 +9,20 @@
 
 namespace meshrig {
 
-bool section_centroid(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& p,
-                      const Eigen::Vector3d& u, Eigen::Vector3d& out) {
+namespace {
+
+// The smallest loop of the plane's cut around p: its centroid and the mesh edges it
+// crosses (each as its vertex on the side u points to, then the other). False as above.
+bool smallest_loop(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& p,
+                   const Eigen::Vector3d& u, Eigen::Vector3d& out,
+                   std::vector<std::pair<int, int>>* edges) {
   std::vector<double> side(V.rows());
   for (int v = 0; v < V.rows(); ++v) side[v] = (V.row(v).transpose() - p).dot(u);
   auto above = [&](int v) { return side[v] >= 0; };
   std::map<std::pair<int, int>, int> crossing;  // mesh edge -> cut point
   std::vector<Eigen::Vector3d> point;
   std::vector<std::vector<int>> link;  // per cut point: the cut points it joins (two)
+  std::vector<std::pair<int, int>> edge;  // per cut point: its mesh edge, the side above first
   auto cut = [&](int a, int b) {
     if (a > b) std::swap(a, b);
     auto [it, added] = crossing.try_emplace({a, b}, int(point.size()));
@@ -24,6 +30,7 @@ bool section_centroid(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const 
       const double t = side[a] / (side[a] - side[b]);
       point.push_back(V.row(a).transpose() + t * (V.row(b) - V.row(a)).transpose());
       link.emplace_back();
+      edge.push_back(above(a) ? std::make_pair(a, b) : std::make_pair(b, a));
     }
     return it->second;
   };
@@ -44,8 +51,10 @@ bool section_centroid(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const 
   for (size_t start = 0; start < point.size(); ++start) {
     if (used[start]) continue;
     std::vector<Eigen::Vector2d> loop;  // in the plane, around p
+    std::vector<int> members;
     for (int prev = -1, at = int(start); !used[at];) {
       used[at] = 1;
+      members.push_back(at);
       loop.push_back({(point[at] - p).dot(e1), (point[at] - p).dot(e2)});
       const int next = link[at][0] != prev ? link[at][0] : link[at][1];
       prev = at, at = next;
@@ -63,8 +72,25 @@ bool section_centroid(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const 
     if (!around || area2 == 0 || !(std::abs(area2) < smallest)) continue;
     smallest = std::abs(area2);
     out = p + (cx / (3 * area2)) * e1 + (cy / (3 * area2)) * e2;
+    if (edges) {
+      edges->clear();
+      for (int m : members) edges->push_back(edge[m]);
+    }
   }
   return std::isfinite(smallest);
+}
+
+}  // namespace
+
+bool section_centroid(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& p,
+                      const Eigen::Vector3d& u, Eigen::Vector3d& out) {
+  return smallest_loop(V, F, p, u, out, nullptr);
+}
+
+bool section_edges(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& p,
+                   const Eigen::Vector3d& u, std::vector<std::pair<int, int>>& edges) {
+  Eigen::Vector3d c;
+  return smallest_loop(V, F, p, u, c, &edges);
 }
 
 }  // namespace meshrig

@@ -1,5 +1,8 @@
 // Cross-sections of a closed triangle mesh by a plane.
 #pragma once
+#include <utility>
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace meshrig {
@@ -10,5 +13,9 @@ namespace meshrig {
 // O(#V + #F log #F).
 bool section_centroid(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& p,
                       const Eigen::Vector3d& u, Eigen::Vector3d& out);
+
+// The mesh edges that loop crosses, each as (its vertex on the side u points to, the other).
+bool section_edges(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& p,
+                   const Eigen::Vector3d& u, std::vector<std::pair<int, int>>& edges);
 
 }  // namespace meshrig

@@ -42,6 +42,14 @@ double triangle_update(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const
 std::vector<double> fast_marching(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                   const std::vector<std::vector<int>>& vf, int source,
                                   std::vector<int>* previous, const std::vector<char>* blocked) {
+  return fast_marching(V, F, vf, std::vector<std::pair<int, double>>{{source, 0.0}}, previous,
+                       blocked);
+}
+
+std::vector<double> fast_marching(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                  const std::vector<std::vector<int>>& vf,
+                                  const std::vector<std::pair<int, double>>& sources,
+                                  std::vector<int>* previous, const std::vector<char>* blocked) {
   const int n = int(V.rows());
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> d(n, inf);
@@ -50,8 +58,8 @@ std::vector<double> fast_marching(const Eigen::MatrixXd& V, const Eigen::MatrixX
   auto open = [&](int v) { return !done[v] && !(blocked && (*blocked)[v]); };
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-  d[source] = 0;
-  heap.push({0.0, source});
+  for (auto [v, dv] : sources)
+    if (dv < d[v]) d[v] = dv, heap.push({dv, v});
   while (!heap.empty()) {
     auto [du, u] = heap.top();
     heap.pop();

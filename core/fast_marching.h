@@ -3,6 +3,7 @@
 // the surface much closer than paths along edges: on a remeshed proxy Dijkstra's edge
 // paths run a few percent long, and by a different amount for each sampling.
 #pragma once
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -18,6 +19,14 @@ std::vector<std::vector<int>> vertex_faces(const Eigen::MatrixXi& F, Eigen::Inde
 // (#V, nonzero: not entered) the front goes around those vertices. Deterministic.
 std::vector<double> fast_marching(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                   const std::vector<std::vector<int>>& vertex_faces, int source,
+                                  std::vector<int>* previous = nullptr,
+                                  const std::vector<char>* blocked = nullptr);
+
+// The same from several sources, each at its own starting distance (a front that starts
+// from a line across the surface: the distance from a plane near it).
+std::vector<double> fast_marching(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                  const std::vector<std::vector<int>>& vertex_faces,
+                                  const std::vector<std::pair<int, double>>& sources,
                                   std::vector<int>* previous = nullptr,
                                   const std::vector<char>* blocked = nullptr);
 

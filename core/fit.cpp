@@ -542,6 +542,16 @@ class DistanceFields {
     return shortest_paths(graph_, source, prev, blocked);
   }
 
+  // From several sources at their starting distances: by fast marching only (false when
+  // constructed without the mesh).
+  bool compute(const std::vector<std::pair<int, double>>& sources, std::vector<double>& d,
+               std::vector<int>* prev, const std::vector<char>* blocked) const {
+    if (!(V_ && F_)) return false;
+    d = fast_marching(*V_, *F_, faces_, sources, prev, blocked);
+    return true;
+  }
+  const Eigen::MatrixXi* faces() const { return F_; }
+
   struct Field {
     std::vector<double> d;
     std::vector<int> prev;
@@ -603,18 +613,75 @@ std::vector<int> subtree_below(const Work& k, int top) {
 // centroids of the geodesic distance from the leaf's nearest surface vertex, at multiples of
 // chain_spacing up to chain_top_gap spacings short of the branch top (intrinsic, so the same
 // for any sampling of the same surface).
+// The length of the tree's path between joints a and b, along the bones.
+double tree_path_length(const Work& k, int a, int b) {
+  std::vector<double> up(k.pos.size(), -1);  // a and its ancestors: the length up from a
+  double length = 0;
+  for (int x = a; x >= 0; x = k.parent[x]) {
+    up[x] = length;
+    if (k.parent[x] >= 0) length += (k.pos[x] - k.pos[k.parent[x]]).norm();
+  }
+  length = 0;
+  for (int x = b; x >= 0; x = k.parent[x]) {
+    if (up[x] >= 0) return length + up[x];
+    if (k.parent[x] >= 0) length += (k.pos[x] - k.pos[k.parent[x]]).norm();
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+// chain_cut_radii: whether `leaf` is an end of a loop's cut: its mesh region borders the
+// region of another leaf, and the tree's path between the two is at least chain_cut_radii
+// times the larger of their region radii (around the loop, not across a junction).
+bool at_loop_cut(const Surface& S, const Eigen::VectorXi& vertex_joint, const Work& k,
+                 const std::vector<int>& nchild, const std::vector<double>& radius, int leaf,
+                 const FitOptions& opt) {
+  const int n = int(radius.size());
+  std::vector<char> checked(n, 0);
+  for (int v = 0; v < S.V.rows(); ++v) {
+    if (vertex_joint[v] != leaf) continue;
+    for (int u : S.nb[v]) {
+      const int j = vertex_joint[u];
+      if (j < 0 || j >= n || j == leaf || nchild[j] != 0 || k.gone[j] || checked[j]) continue;
+      checked[j] = 1;
+      if (tree_path_length(k, leaf, j) >= opt.chain_cut_radii * std::max(radius[leaf], radius[j]))
+        return true;
+    }
+  }
+  return false;
+}
+
 void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& w,
                  const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
   const std::vector<int> nchild = child_counts(k);
+  std::vector<double> radius;  // region radii, for chain_cut_radii
+  if (opt.chain_cut_radii > 0 && fields.faces()) radius = region_radii(S, vertex_joint, k.pos);
   for (int leaf = 1; leaf < n; ++leaf) {
     if (nchild[leaf] != 0 || k.parent[leaf] < 0 || k.gone[leaf]) continue;
     std::vector<int> old;
     int top = k.parent[leaf], first = leaf;
     while (top > 0 && nchild[top] == 1) old.push_back(top), first = top, top = k.parent[top];
     const int source = S.nearest(k.pos[leaf]);
-    const DistanceFields::Field& field = fields.from(source);
+    // At a loop's cut the leaf sits on the side of a tube, and the bands from one vertex
+    // there wrap round the cut: the distance is measured from the cross-section through the
+    // leaf (normal to its first bone) instead, with the loop's other side walled off.
+    std::vector<std::pair<int, double>> seam;  // the section's vertices on the branch's side
+    std::vector<char> wall;                    // those on the other side
+    DistanceFields::Field cut;
+    std::vector<std::pair<int, int>> edges;
+    const Eigen::Vector3d u = (k.pos[old.empty() ? top : old.front()] - k.pos[leaf]).normalized();
+    if (!radius.empty() && at_loop_cut(S, vertex_joint, k, nchild, radius, leaf, opt) &&
+        u.allFinite() && section_edges(S.V, *fields.faces(), k.pos[leaf], u, edges)) {
+      wall.assign(S.V.rows(), 0);
+      for (auto [a, b] : edges) wall[b] = 1;
+      for (auto [a, b] : edges) seam.push_back({a, (S.V.row(a).transpose() - k.pos[leaf]).dot(u)});
+      fields.compute(seam, cut.d, &cut.prev, &wall);
+    }
+    std::vector<char> is_source(S.V.rows(), 0);
+    is_source[source] = seam.empty();
+    for (auto [v, t] : seam) is_source[v] = 1;
+    const DistanceFields::Field& field = seam.empty() ? fields.from(source) : cut;
     int top_vertex = chain_top_vertex(S, field.d, k.pos[top], opt.chain_top_radii);
     // A path to the top through the mesh regions of the top's other subtrees (but those of
     // top's children: the surface around a junction belongs to any of its branches) is found
@@ -626,14 +693,18 @@ void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& 
       const std::vector<int> below = subtree_below(k, top);
       auto elsewhere = [&](int v) {
         const int j = vertex_joint[v];
-        return v != source && j >= 0 && j < int(below.size()) && k.parent[j] != top &&
+        return !is_source[v] && j >= 0 && j < int(below.size()) && k.parent[j] != top &&
                below[j] >= 0 && below[j] != first;
       };
       for (int v = top_vertex; v >= 0 && !through; v = field.prev[v]) through = elsewhere(v);
       if (through) {
         std::vector<char> blocked(S.V.rows());
-        for (int v = 0; v < S.V.rows(); ++v) blocked[v] = elsewhere(v);
-        rerouted.d = fields.compute(source, &rerouted.prev, &blocked);
+        for (int v = 0; v < S.V.rows(); ++v)
+          blocked[v] = elsewhere(v) || (!wall.empty() && wall[v]);
+        if (seam.empty())
+          rerouted.d = fields.compute(source, &rerouted.prev, &blocked);
+        else
+          fields.compute(seam, rerouted.d, &rerouted.prev, &blocked);
         top_vertex = chain_top_vertex(S, rerouted.d, k.pos[top], opt.chain_top_radii);
       }
     }
@@ -985,6 +1056,10 @@ void validate(const FitOptions& o) {
   if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
   if (!(o.medial_reach == 0 || (o.medial_reach >= 0.01 && o.medial_reach <= 1)))
     bad("medial_reach must be 0 (off) or in 0.01..1");
+  if (!(o.chain_cut_radii == 0 || (o.chain_cut_radii >= 1 && o.chain_cut_radii <= 100)))
+    bad("chain_cut_radii must be 0 (off) or in 1..100");
+  if (o.chain_cut_radii > 0 && !o.chain_fast_marching)
+    bad("chain_cut_radii needs chain_fast_marching");
   if (!(o.inner_section_reach == 0 ||
         (o.inner_section_reach >= 0.01 && o.inner_section_reach <= 1)))
     bad("inner_section_reach must be 0 (off) or in 0.01..1");

@@ -78,6 +78,13 @@ struct FitOptions {
   // Dijkstra along edges: edge paths run a few percent long, by an amount that differs
   // between samplings of the same surface (knot1: 5% after one Loop subdivision).
   bool chain_fast_marching = false;
+  // 0: off (needs chain_fast_marching). Else a leaf at a loop's cut (its mesh region borders
+  // another leaf's, the tree's path between the two at least this many times the larger of
+  // their region radii: around the loop, not across a junction) measures its band chain's
+  // distance from its cross-section through the leaf, normal to its first bone, the loop's
+  // other side walled off: from one vertex on the tube's side the bands wrap round the cut,
+  // and the chain's last joints bunch by the leaf on one sampling and leave a gap on another.
+  double chain_cut_radii = 0.0;
   // A band chain ends at the surface vertex nearest the branch's top, or (when > 0) among the
   // vertices within chain_top_radii times that distance of the top, at the one whose
   // geodesic distance from the leaf is nearest the area-weighted mean of theirs: the nearest
@@ -136,7 +143,8 @@ struct FitOptions {
 // junction_saddle_width 0 or 0.001..0.1, chain_top_anchor 0..2, split_reach 0 or 0.1..10,
 // min_bone 0.0001..0.05, medial_reach 0 or 0.01..1, tip_plateau 0 or 0.001..0.1,
 // inner_end_gap 0..1, inner_section_reach 0 or 0.01..1, twig_length 0 or 0.01..1,
-// twig_tip_persistence 0.001..1, twig_tip_reach 0.001..1.
+// twig_tip_persistence 0.001..1, twig_tip_reach 0.001..1, chain_cut_radii 0 or 1..100 (with
+// chain_fast_marching).
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

@@ -14,7 +14,8 @@
 namespace meshrig {
 
 // The fit rules of the stable extraction (the default; see set_extraction): band chains
-// (chain_spacing 0.06, by fast marching: chain_fast_marching) ending at the band nearest their top
+// (chain_spacing 0.06, by fast marching: chain_fast_marching; from their cross-section at a
+// loop's cut: chain_cut_radii 12) ending at the band nearest their top
 // (chain_top_anchor 0.3), junction clusters (junction_merge_radii 0.95) at their saddle bands
 // (junction_saddle_width 0.01), inner branches resampled from their upper junction (inner_resample)
 // at their cross-sections' centroids (inner_section_reach 0.1), tips at the centres of their tops
@@ -27,6 +28,7 @@ inline void set_fit_mode(FitOptions& f, bool stable) {
   const FitOptions qem;
   f.chain_spacing = stable ? 0.06 : qem.chain_spacing;
   f.chain_fast_marching = stable ? true : qem.chain_fast_marching;
+  f.chain_cut_radii = stable ? 12.0 : qem.chain_cut_radii;
   f.junction_merge_radii = stable ? 0.95 : qem.junction_merge_radii;
   f.junction_saddle_width = stable ? 0.01 : qem.junction_saddle_width;
   f.chain_top_anchor = stable ? 0.3 : qem.chain_top_anchor;

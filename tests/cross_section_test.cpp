@@ -69,3 +69,25 @@ TEST(CrossSection, TakesTheLoopAroundThePoint) {
   EXPECT_FALSE(section_centroid(V, F, {5, 1.8, 0}, {1, 0, 0}, c));  // between them
   EXPECT_FALSE(section_centroid(V, F, {12, 0, 0}, {1, 0, 0}, c));   // beyond the ends
 }
+
+// The mesh edges the loop around the point crosses: those of that tube only, each from the
+// side u points to; a ring of 24 quads is crossed on 48 edges (24 along, 24 diagonals).
+TEST(CrossSection, EdgesOfTheLoopAroundThePoint) {
+  Eigen::MatrixXd V(0, 3);
+  Eigen::MatrixXi F(0, 3);
+  add_tube(V, F, 0, 0, 1, 0, 10);
+  add_tube(V, F, 3, 0, 0.5, 0, 10);
+  std::vector<std::pair<int, int>> edges;
+  ASSERT_TRUE(section_edges(V, F, {5.25, 3.1, 0}, {1, 0, 0}, edges));
+  EXPECT_EQ(edges.size(), 48u);
+  for (auto [a, b] : edges) {
+    EXPECT_GT(V(a, 0), 5.25);
+    EXPECT_LT(V(b, 0), 5.25);
+    EXPECT_NEAR(V(a, 1), 3, 0.6);
+    EXPECT_NEAR(V(b, 1), 3, 0.6);
+  }
+  ASSERT_TRUE(section_edges(V, F, {5.25, 0, 0}, {-1, 0, 0}, edges));
+  EXPECT_EQ(edges.size(), 48u);
+  for (auto [a, b] : edges) EXPECT_LT(V(a, 0), 5.25);
+  EXPECT_FALSE(section_edges(V, F, {5.25, 1.8, 0}, {1, 0, 0}, edges));
+}

@@ -75,3 +75,25 @@ TEST(FastMarching, BlockedVerticesStopTheFront) {
     }
   }
 }
+
+// Several sources, each at its own starting distance: the north pole at 0 and the south
+// pole at 0.3 give the nearer of the polar angle and 0.3 plus the angle from the south pole
+// (within the one-source error at this level, 0.058); one source at 0 is the one-source
+// overload, bit for bit.
+TEST(FastMarching, SeveralSourcesAtTheirStartingDistances) {
+  const Mesh s = sphere(4);
+  const std::vector<std::vector<int>> vf = vertex_faces(s.F, s.V.rows());
+  std::vector<int> prev;
+  const std::vector<double> d = fast_marching(s.V, s.F, vf, {{4, 0.0}, {5, 0.3}}, &prev);
+  EXPECT_EQ(d[4], 0.0);
+  EXPECT_EQ(d[5], 0.3);
+  const double pi = std::acos(-1.0);
+  for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
+    const double polar = std::acos(std::clamp(s.V(v, 2), -1.0, 1.0));
+    EXPECT_NEAR(d[v], std::min(polar, 0.3 + pi - polar), 0.06) << v;
+    int at = int(v), steps = 0;
+    while (prev[at] >= 0 && steps < s.V.rows()) at = prev[at], ++steps;
+    EXPECT_TRUE(at == 4 || at == 5);
+  }
+  EXPECT_EQ(fast_marching(s.V, s.F, vf, {{4, 0.0}}), fast_marching(s.V, s.F, vf, 4));
+}

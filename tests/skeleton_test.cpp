@@ -427,6 +427,7 @@ TEST(Skeleton, JunctionsAtTheirSaddlesUnderSubdivision) {
   expect_fit_refused(&FitOptions::twig_length, {-0.1, 0.005, 2.0});
   expect_fit_refused(&FitOptions::twig_tip_persistence, {0.0, 2.0});
   expect_fit_refused(&FitOptions::twig_tip_reach, {0.0, 2.0});
+  expect_fit_refused(&FitOptions::chain_cut_radii, {-1.0, 0.5, 200.0});
 }
 
 // A measured alternative (the qem fit with RigOptions::remesh_proxy and the fixed Laplacian):
@@ -726,8 +727,7 @@ TEST(JointTree, LoopRootAtItsThickestPlace) {
 // sampling: the root moved 0.22 and the leaves 0.185. JointTreeOptions::root_smoothing puts
 // the root of a curve that is mostly loop at its thickest place instead, the knot's three
 // lobes (within 0.8% of each other) told apart by their distance to the bounding box's
-// centre. The knot's joints still move 0.039 (issue 3's bound is 0.03): each band chain
-// runs half the loop from its leaf, and its joints drift 0.03-0.05 along it.
+// centre. The joints are asserted in GenusOneKnotChainsStartAtTheCut.
 TEST(Skeleton, GenusOneKnotCutStaysPutUnderSubdivision) {
   const Mesh m = load("knot1.off");
   RigOptions o;
@@ -741,6 +741,39 @@ TEST(Skeleton, GenusOneKnotCutStaysPutUnderSubdivision) {
   ASSERT_EQ(lb.size(), 2u);
   EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
             0.03 * diag);
+}
+
+// FitOptions::chain_cut_radii (stable mode): each band chain of the knot starts at the
+// cross-section through its leaf at the cut, the loop's other side walled off. From one
+// vertex on the tube's side the bands wrapped round the cut: the chains' last joints
+// bunched by the leaf or left a gap (bones up to 0.158 diagonals at a spacing of 0.06), and
+// after one Loop subdivision the joints moved 0.067. Now the longest bone is 0.087 at both
+// resolutions and the joints stay within 0.03 (0.0296: the joints' spacing along the chains
+// drifts by up to half a spacing over half the loop).
+TEST(Skeleton, GenusOneKnotChainsStartAtTheCut) {
+  const Mesh m = load("knot1.off");
+  const double diag = diagonal(m.V);
+  auto longest_bone = [&](const Skeleton& s) {
+    double longest = 0;
+    for (const Joint& j : s.joints)
+      if (j.parent >= 0)
+        longest = std::max(longest, (j.position - s.joints[j.parent].position).norm());
+    return longest / diag;
+  };
+  RigOptions o;
+  o.compute_weights = false;
+  const Skeleton a = rig_mesh(m, o).skeleton;
+  const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
+  EXPECT_LT(longest_bone(a), 0.1);
+  EXPECT_LT(longest_bone(b), 0.1);
+  EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
+  RigOptions off = o;
+  off.fit.chain_cut_radii = 0;
+  EXPECT_GT(longest_bone(rig_mesh(m, off).skeleton), 0.12);
+  off.fit.chain_fast_marching = false;  // it needs fast marching
+  o.fit.chain_fast_marching = false;
+  EXPECT_NO_THROW(validate(off));
+  EXPECT_THROW(validate(o), Error);
 }
 
 TEST(Skeleton, DeterministicBytes) {
