@@ -731,13 +731,17 @@ void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& 
     }
     // At chain_spacing, 2 chain_spacing, ... from the leaf (the leaf's end moves little with
     // the sampling; the top, a junction, more), the last at least chain_top_gap spacings
-    // short of the top.
-    int m = std::max(0, int(std::floor(D / step - opt.chain_top_gap))) + (anchor ? 1 : 0);
+    // short of the top. From a loop's cut, whose chain runs half the loop to the root (both
+    // ends stay put), evenly: a fixed step drifts by up to half a spacing over that length.
+    const int spaced = seam.empty() ? int(std::floor(D / step - opt.chain_top_gap))
+                                    : int(std::lround(D / step)) - 1;
+    const double gap = seam.empty() || spaced < 0 ? step : D / (spaced + 1);
+    int m = std::max(0, spaced) + (anchor ? 1 : 0);
     if (opt.max_joints > 0)  // the replaced joints make room
       m = std::min(m, std::max(0, opt.max_joints - int(k.pos.size()) + int(old.size())));
     for (int o : old) k.gone[o] = 1;
     std::vector<double> ts;
-    for (int i = 0; i < m; ++i) ts.push_back(anchor && i == m - 1 ? D : step * (i + 1));
+    for (int i = 0; i < m; ++i) ts.push_back(anchor && i == m - 1 ? D : gap * (i + 1));
     const std::vector<Eigen::Vector3d> x =
         band_joints(S, w, d, prev, top_vertex, k.pos[top], k.pos[leaf], ts, 0.5 * step, true);
     int parent = top;

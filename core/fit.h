@@ -84,6 +84,7 @@ struct FitOptions {
   // distance from its cross-section through the leaf, normal to its first bone, the loop's
   // other side walled off: from one vertex on the tube's side the bands wrap round the cut,
   // and the chain's last joints bunch by the leaf on one sampling and leave a gap on another.
+  // Such a chain's joints are spread evenly over its length, not at fixed steps.
   double chain_cut_radii = 0.0;
   // A band chain ends at the surface vertex nearest the branch's top, or (when > 0) among the
   // vertices within chain_top_radii times that distance of the top, at the one whose

@@ -748,8 +748,8 @@ TEST(Skeleton, GenusOneKnotCutStaysPutUnderSubdivision) {
 // vertex on the tube's side the bands wrapped round the cut: the chains' last joints
 // bunched by the leaf or left a gap (bones up to 0.158 diagonals at a spacing of 0.06), and
 // after one Loop subdivision the joints moved 0.067. Now the longest bone is 0.087 at both
-// resolutions and the joints stay within 0.03 (0.0296: the joints' spacing along the chains
-// drifts by up to half a spacing over half the loop).
+// resolutions and the joints stay within 0.03 (0.021; 0.0296 with a fixed step from the
+// leaf instead of an even spread, which drifted by up to half a spacing over half the loop).
 TEST(Skeleton, GenusOneKnotChainsStartAtTheCut) {
   const Mesh m = load("knot1.off");
   const double diag = diagonal(m.V);
