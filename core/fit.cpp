@@ -609,10 +609,6 @@ std::vector<int> subtree_below(const Work& k, int top) {
   return branch;
 }
 
-// chain_spacing: each end branch's interior joints are replaced by joints at the band
-// centroids of the geodesic distance from the leaf's nearest surface vertex, at multiples of
-// chain_spacing up to chain_top_gap spacings short of the branch top (intrinsic, so the same
-// for any sampling of the same surface).
 // The length of the tree's path between joints a and b, along the bones.
 double tree_path_length(const Work& k, int a, int b) {
   std::vector<double> up(k.pos.size(), -1);  // a and its ancestors: the length up from a
@@ -650,6 +646,11 @@ bool at_loop_cut(const Surface& S, const Eigen::VectorXi& vertex_joint, const Wo
   return false;
 }
 
+// chain_spacing: each end branch's interior joints are replaced by joints at the band
+// centroids of the geodesic distance from the leaf's nearest surface vertex, at multiples of
+// chain_spacing up to chain_top_gap spacings short of the branch top (intrinsic, so the same
+// for any sampling of the same surface); from a loop's cut, from the leaf's cross-section
+// (chain_cut_radii).
 void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& w,
                  const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
   if (!(opt.chain_spacing > 0)) return;
