@@ -825,6 +825,32 @@ int nearest_leaf(const Work& k, const std::vector<std::vector<int>>& nb, int fro
   return best;
 }
 
+// The leaves through `first` whose length along the bones from `from` is at most (1 + tie)
+// times the nearest's, nearest first.
+std::vector<int> near_leaves(const Work& k, const std::vector<std::vector<int>>& nb, int from,
+                             int first, double tie) {
+  struct Step {
+    int joint, back;
+    double length;
+  };
+  std::vector<Step> queue = {{first, from, (k.pos[first] - k.pos[from]).norm()}};
+  std::vector<std::pair<double, int>> found;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const Step s = queue[q];
+    if (nb[s.joint].size() == 1) {
+      found.push_back({s.length, s.joint});
+      continue;
+    }
+    for (int x : nb[s.joint])
+      if (x != s.back) queue.push_back({x, s.joint, s.length + (k.pos[x] - k.pos[s.joint]).norm()});
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<int> out;
+  for (auto [length, j] : found)
+    if (length <= (1 + tie) * found.front().first) out.push_back(j);
+  return out;
+}
+
 // The vertex where the front of d (growing from its source) first separates the given
 // vertices: sweeping from the farthest vertex down (`order`), the one at which they all
 // join (-1: never).
@@ -870,7 +896,21 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
         if (o != i) ends.push_back(source[o]);
       const int saddle = saddle_vertex(S, d, fields.farthest_first(source[i]), ends);
       if (saddle < 0) break;
-      sum += band_centroid(S, d, saddle, d[saddle], opt.junction_saddle_width * S.diag, seen);
+      const double h = opt.junction_saddle_width * S.diag;
+      Eigen::Vector3d c = band_centroid(S, d, saddle, d[saddle], h, seen);
+      double count = 1;
+      // The branch's other leaves about as near (junction_leaf_tie) count the same.
+      if (opt.junction_leaf_tie > 0)
+        for (int l : near_leaves(k, nb, J, nb[J][i], opt.junction_leaf_tie)) {
+          if (l == leaf[i]) continue;
+          const int from = S.nearest(k.pos[l]);
+          const std::vector<double>& e = fields.from(from).d;
+          const int at = saddle_vertex(S, e, fields.farthest_first(from), ends);
+          if (at < 0) continue;
+          c += band_centroid(S, e, at, e[at], h, seen);
+          ++count;
+        }
+      sum += c / count;
       ++found;
     }
     if (found < leaf.size()) continue;
@@ -1061,6 +1101,8 @@ void validate(const FitOptions& o) {
   if (!(o.min_bone >= 0.0001 && o.min_bone <= 0.05)) bad("min_bone must be in 0.0001..0.05");
   if (!(o.medial_reach == 0 || (o.medial_reach >= 0.01 && o.medial_reach <= 1)))
     bad("medial_reach must be 0 (off) or in 0.01..1");
+  if (!(o.junction_leaf_tie >= 0 && o.junction_leaf_tie <= 0.5))
+    bad("junction_leaf_tie must be in 0..0.5");
   if (!(o.chain_cut_radii == 0 || (o.chain_cut_radii >= 1 && o.chain_cut_radii <= 100)))
     bad("chain_cut_radii must be 0 (off) or in 1..100");
   if (o.chain_cut_radii > 0 && !o.chain_fast_marching)

@@ -103,6 +103,13 @@ struct FitOptions {
   // that leaf first separates the leaves of two other branches. Intrinsic, so alike for any
   // sampling of the surface, unlike where contraction and surgery left the junction.
   double junction_saddle_width = 0.0;
+  // With junction_saddle_width: a branch's saddle band is the mean over its leaves whose
+  // length along the bones from the junction is at most (1 + this) times its nearest leaf's
+  // (0: the nearest only). Which of two about as near leaves is nearest (left and right feet,
+  // cow's tail and a hind foot) flips with the sampling, and their saddles lie apart: the
+  // saddle band of cow's spine branch at its shoulder junction is 0.13 further forward from
+  // the tail than from a hind foot, and the junction moved 0.03 after subdivision.
+  double junction_leaf_tie = 0.0;
   // 0: off. Else a band chain ends at the band (scanned in quarter spacings) whose centroid
   // comes nearest the branch's top joint, with a joint there when that centroid is farther
   // than this many spacings from the top (a hip beside a pelvis junction): the last joint
@@ -145,7 +152,7 @@ struct FitOptions {
 // min_bone 0.0001..0.05, medial_reach 0 or 0.01..1, tip_plateau 0 or 0.001..0.1,
 // inner_end_gap 0..1, inner_section_reach 0 or 0.01..1, twig_length 0 or 0.01..1,
 // twig_tip_persistence 0.001..1, twig_tip_reach 0.001..1, chain_cut_radii 0 or 1..100 (with
-// chain_fast_marching).
+// chain_fast_marching), junction_leaf_tie 0..0.5.
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

@@ -428,6 +428,27 @@ TEST(Skeleton, JunctionsAtTheirSaddlesUnderSubdivision) {
   expect_fit_refused(&FitOptions::twig_tip_persistence, {0.0, 2.0});
   expect_fit_refused(&FitOptions::twig_tip_reach, {0.0, 2.0});
   expect_fit_refused(&FitOptions::chain_cut_radii, {-1.0, 0.5, 200.0});
+  expect_fit_refused(&FitOptions::junction_leaf_tie, {-0.1, 0.6});
+}
+
+// FitOptions::junction_leaf_tie (stable mode): a junction's saddle band for a branch is the
+// mean over the branch's leaves within 4% of its nearest leaf's length along the bones, not
+// the nearest's alone, which flips between about as near leaves. Camel under a 1e-5 jitter:
+// all joints within 0.04 diagonals (0.033; 0.053 with the nearest leaf only).
+TEST(Skeleton, JunctionSaddlesCountAboutAsNearLeaves) {
+  RigOptions o;
+  o.compute_weights = false;
+  const Mesh m = load("camel.off");
+  Mesh j = m;
+  quality::jitter(j.V, 1e-5 * diagonal(m.V));
+  auto moved = [&](const RigOptions& opt) {
+    const Skeleton a = rig_mesh(m, opt).skeleton, b = rig_mesh(j, opt).skeleton;
+    return quality::hausdorff(quality::positions(a), quality::positions(b)) / diagonal(m.V);
+  };
+  EXPECT_LT(moved(o), 0.04);
+  RigOptions nearest = o;
+  nearest.fit.junction_leaf_tie = 0;
+  EXPECT_GT(moved(nearest), 0.04);
 }
 
 // A measured alternative (the qem fit with RigOptions::remesh_proxy and the fixed Laplacian):
