@@ -804,31 +804,11 @@ std::vector<std::vector<int>> bone_neighbours(const Work& k) {
   return nb;
 }
 
-// The leaf nearest `from` along the bones, through its neighbour `first` (-1: none).
-int nearest_leaf(const Work& k, const std::vector<std::vector<int>>& nb, int from, int first) {
-  struct Step {
-    int joint, back;
-    double length;
-  };
-  std::vector<Step> queue = {{first, from, (k.pos[first] - k.pos[from]).norm()}};
-  int best = -1;
-  double best_length = std::numeric_limits<double>::infinity();
-  for (size_t q = 0; q < queue.size(); ++q) {
-    const Step s = queue[q];
-    if (nb[s.joint].size() == 1) {
-      if (s.length < best_length) best_length = s.length, best = s.joint;
-      continue;
-    }
-    for (int x : nb[s.joint])
-      if (x != s.back) queue.push_back({x, s.joint, s.length + (k.pos[x] - k.pos[s.joint]).norm()});
-  }
-  return best;
-}
-
-// The leaves through `first` whose length along the bones from `from` is at most (1 + tie)
-// times the nearest's, nearest first.
-std::vector<int> near_leaves(const Work& k, const std::vector<std::vector<int>>& nb, int from,
-                             int first, double tie) {
+// The leaves reached from `from` through its neighbour `first`, each with its length along
+// the bones, nearest first (in the order of the walk among equal lengths).
+std::vector<std::pair<double, int>> leaves_by_length(const Work& k,
+                                                     const std::vector<std::vector<int>>& nb,
+                                                     int from, int first) {
   struct Step {
     int joint, back;
     double length;
@@ -844,8 +824,24 @@ std::vector<int> near_leaves(const Work& k, const std::vector<std::vector<int>>&
     for (int x : nb[s.joint])
       if (x != s.back) queue.push_back({x, s.joint, s.length + (k.pos[x] - k.pos[s.joint]).norm()});
   }
-  std::sort(found.begin(), found.end());
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  return found;
+}
+
+// The leaf nearest `from` along the bones, through its neighbour `first` (-1: none).
+int nearest_leaf(const Work& k, const std::vector<std::vector<int>>& nb, int from, int first) {
+  const std::vector<std::pair<double, int>> found = leaves_by_length(k, nb, from, first);
+  return found.empty() ? -1 : found.front().second;
+}
+
+// The leaves through `first` whose length along the bones from `from` is at most (1 + tie)
+// times the nearest's, nearest first.
+std::vector<int> near_leaves(const Work& k, const std::vector<std::vector<int>>& nb, int from,
+                             int first, double tie) {
   std::vector<int> out;
+  const std::vector<std::pair<double, int>> found = leaves_by_length(k, nb, from, first);
+  if (found.empty()) return out;
   for (auto [length, j] : found)
     if (length <= (1 + tie) * found.front().first) out.push_back(j);
   return out;
