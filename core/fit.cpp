@@ -886,26 +886,26 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     size_t found = 0;
     for (size_t i = 0; i < leaf.size(); ++i) {
-      const std::vector<double>& d = fields.from(source[i]).d;
       std::vector<int> ends;
       for (size_t o = 0; o < leaf.size(); ++o)
         if (o != i) ends.push_back(source[o]);
-      const int saddle = saddle_vertex(S, d, fields.farthest_first(source[i]), ends);
-      if (saddle < 0) break;
-      const double h = opt.junction_saddle_width * S.diag;
-      Eigen::Vector3d c = band_centroid(S, d, saddle, d[saddle], h, seen);
-      double count = 1;
-      // The branch's other leaves about as near (junction_leaf_tie) count the same.
-      if (opt.junction_leaf_tie > 0)
-        for (int l : near_leaves(k, nb, J, nb[J][i], opt.junction_leaf_tie)) {
-          if (l == leaf[i]) continue;
-          const int from = S.nearest(k.pos[l]);
-          const std::vector<double>& e = fields.from(from).d;
-          const int at = saddle_vertex(S, e, fields.farthest_first(from), ends);
-          if (at < 0) continue;
-          c += band_centroid(S, e, at, e[at], h, seen);
-          ++count;
-        }
+      // The band at the saddle from the nearest leaf, and (junction_leaf_tie) the mean with
+      // the branch's other leaves about as near; without the nearest's, no move.
+      const std::vector<int> near = opt.junction_leaf_tie > 0
+                                        ? near_leaves(k, nb, J, nb[J][i], opt.junction_leaf_tie)
+                                        : std::vector<int>{leaf[i]};
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      double count = 0;
+      for (int l : near) {  // the nearest (leaf[i]) first
+        const int from = l == leaf[i] ? source[i] : S.nearest(k.pos[l]);
+        const std::vector<double>& d = fields.from(from).d;
+        const int saddle = saddle_vertex(S, d, fields.farthest_first(from), ends);
+        if (saddle < 0 && l == leaf[i]) break;
+        if (saddle < 0) continue;
+        c += band_centroid(S, d, saddle, d[saddle], opt.junction_saddle_width * S.diag, seen);
+        ++count;
+      }
+      if (!(count > 0)) break;
       sum += c / count;
       ++found;
     }
