@@ -358,7 +358,7 @@ components:
             stable: the skeleton is extracted from an isotropically remeshed proxy with the
             intrinsic Delaunay Laplacian; its leaves and joints stay within 0.03
             bounding-box diagonals after Loop subdivision on man, homer and elephant, the
-            same at any scale, but a thin tail fused to a leg (elephant's) may be lost.
+            same at any scale.
             qem: from a QEM-decimated proxy with the cotangent Laplacian (the default
             until session 7; its old name "default" is still read and echoed as "qem").
         outputs:

@@ -467,9 +467,16 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
 }
 
 // twig_length: end branches shorter than that with no tip of twig_tip_persistence within
-// twig_tip_reach of their leaf are flagged gone, but the last end branch of a junction.
+// twig_tip_reach of their leaf are flagged gone, but the last end branch of a junction and
+// the fused leaves'.
+const FusedLeaf* find_fused(const std::vector<FusedLeaf>& fused, int joint) {
+  for (const FusedLeaf& f : fused)
+    if (f.joint == joint) return &f;
+  return nullptr;
+}
+
 void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOptions& opt,
-                const std::vector<FineTip>& fine_tips) {
+                const std::vector<FineTip>& fine_tips, const std::vector<FusedLeaf>& fused) {
   if (!(opt.twig_length > 0)) return;
   std::vector<Eigen::Vector3d> tips;
   for (const FineTip& t : fine_tips)
@@ -484,6 +491,7 @@ void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOpti
   std::vector<int> drop;
   for (int leaf = 1; leaf < int(k.pos.size()); ++leaf) {
     if (nchild[leaf] != 0 || k.gone[leaf] || k.parent[leaf] < 0) continue;
+    if (find_fused(fused, leaf)) continue;  // its tip is grown into a limb: no geodesic tip
     std::vector<int> branch = {leaf};  // the leaf up to its junction (or the root), exclusive
     int top = k.parent[leaf];
     while (top > 0 && nchild[top] == 1) branch.push_back(top), top = k.parent[top];
@@ -652,7 +660,8 @@ bool at_loop_cut(const Surface& S, const Eigen::VectorXi& vertex_joint, const Wo
 // for any sampling of the same surface); from a loop's cut, from the leaf's cross-section
 // (chain_cut_radii).
 void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& w,
-                 const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt) {
+                 const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt,
+                 const std::vector<FusedLeaf>& fused) {
   if (!(opt.chain_spacing > 0)) return;
   const int n = int(k.pos.size());
   const std::vector<int> nchild = child_counts(k);
@@ -663,17 +672,25 @@ void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& 
     std::vector<int> old;
     int top = k.parent[leaf], first = leaf;
     while (top > 0 && nchild[top] == 1) old.push_back(top), first = top, top = k.parent[top];
-    const int source = S.nearest(k.pos[leaf]);
+    // A fused leaf's bands would run on through its tip into the limb it is grown into:
+    // measured from its nearest vertex this side of the fusion, with the other side walled off.
+    const FusedLeaf* fusion = find_fused(fused, leaf);
+    const int source = fusion ? S.nearest(k.pos[leaf], [&](int v) { return !fusion->walled[v]; })
+                              : S.nearest(k.pos[leaf]);
+    if (source < 0) continue;
     // At a loop's cut the leaf sits on the side of a tube, and the bands from one vertex
     // there wrap round the cut: the distance is measured from the cross-section through the
     // leaf (normal to its first bone) instead, with the loop's other side walled off.
     std::vector<std::pair<int, double>> seam;  // the section's vertices on the branch's side
-    std::vector<char> wall;                    // those on the other side
+    std::vector<char> wall;                    // those on the other side (or of the fusion)
     DistanceFields::Field cut;
     std::vector<std::pair<int, int>> edges;
     const Eigen::Vector3d u = (k.pos[old.empty() ? top : old.front()] - k.pos[leaf]).normalized();
-    if (!radius.empty() && at_loop_cut(S, vertex_joint, k, nchild, radius, leaf, opt) &&
-        u.allFinite() && section_edges(S.V, *fields.faces(), k.pos[leaf], u, edges)) {
+    if (fusion) {
+      wall = fusion->walled;
+      cut.d = fields.compute(source, &cut.prev, &wall);
+    } else if (!radius.empty() && at_loop_cut(S, vertex_joint, k, nchild, radius, leaf, opt) &&
+               u.allFinite() && section_edges(S.V, *fields.faces(), k.pos[leaf], u, edges)) {
       wall.assign(S.V.rows(), 0);
       for (auto [a, b] : edges) wall[b] = 1;
       for (auto [a, b] : edges) seam.push_back({a, (S.V.row(a).transpose() - k.pos[leaf]).dot(u)});
@@ -682,7 +699,7 @@ void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& 
     std::vector<char> is_source(S.V.rows(), 0);
     is_source[source] = seam.empty();
     for (auto [v, t] : seam) is_source[v] = 1;
-    const DistanceFields::Field& field = seam.empty() ? fields.from(source) : cut;
+    const DistanceFields::Field& field = seam.empty() && !fusion ? fields.from(source) : cut;
     int top_vertex = chain_top_vertex(S, field.d, k.pos[top], opt.chain_top_radii);
     // A path to the top through the mesh regions of the top's other subtrees (but those of
     // top's children: the surface around a junction belongs to any of its branches) is found
@@ -1116,7 +1133,7 @@ void validate(const FitOptions& o) {
 
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
                  Eigen::VectorXi& vertex_joint, Skeleton& s, const FitOptions& opt,
-                 const std::vector<FineTip>& fine_tips) {
+                 const std::vector<FineTip>& fine_tips, const std::vector<FusedLeaf>& fused) {
   if (s.joints.size() < 2) return;
   Surface S(V, F);
   S.margin_diagonals = opt.margin;
@@ -1125,13 +1142,13 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   extend_leaves(S, inside, vertex_joint, k, opt);
   const EdgeGraph graph = edge_graph(V, F);
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt, fine_tips);
-  drop_twigs(S, graph, k, opt, fine_tips);
+  drop_twigs(S, graph, k, opt, fine_tips, fused);
   merge_junctions(S, vertex_joint, k, opt);
   DistanceFields fields(graph);  // from the leaves
   junction_saddles(S, fields, inside, k, opt);
   const bool march = opt.chain_fast_marching;
   DistanceFields marched(graph, march ? &V : nullptr, march ? &F : nullptr);
-  band_chains(S, march ? marched : fields, inside, vertex_joint, k, opt);
+  band_chains(S, march ? marched : fields, inside, vertex_joint, k, opt, fused);
   resample_inner(S, F, inside, k, opt);
   const std::vector<int> nchild = child_counts(k);
   for (size_t j = 0; j < k.pos.size(); ++j) {

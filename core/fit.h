@@ -162,6 +162,15 @@ struct FineTip {
   double persistence;
 };
 
+// A leaf at the cut of a fused appendage (the joint tree's FusedEnd): its tip is grown into
+// a limb, so it has no geodesic tip and twig_length does not drop it, and its band chain is
+// measured from the nearest vertex outside `walled` (#V, nonzero: the regions beyond the
+// fusion) with those vertices blocked.
+struct FusedLeaf {
+  int joint = -1;
+  std::vector<char> walled;
+};
+
 // @param[in]     V  #V by 3 mesh positions (the coordinates of the skeleton)
 // @param[in]     F  #F by 3 triangles, outward oriented
 // @param[in]     inside  winding number of (V, F)
@@ -171,9 +180,11 @@ struct FineTip {
 //                renamed with the joint tree's scheme ("root", "limb_<b>_<k>", "limb_<b>_end")
 // @param[in]     fine_tips  tips the remeshing may have flattened (see fine_tip_apart), taken
 //                at their nearest vertex of V, after V's own
+// @param[in]     fused  leaves at fused appendages' cuts (joints of the skeleton as given)
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
                  Eigen::VectorXi& vertex_joint, Skeleton& skeleton, const FitOptions& options = {},
-                 const std::vector<FineTip>& fine_tips = {});
+                 const std::vector<FineTip>& fine_tips = {},
+                 const std::vector<FusedLeaf>& fused = {});
 
 // The fit runs on the decimated proxy; this checks the skeleton against the input surface
 // (the input vertex nearest to a point and that vertex's normal, through a uniform grid).

@@ -301,10 +301,93 @@ struct OutJoint {
   int node;  // the curve node it stands for, or -1 for an inserted point
 };
 
+// The cycle that the edge (a, b) closes in the shortest-path tree `parent`: from a up to
+// their lowest common ancestor (*lca), then down to b; empty when they have none.
+std::vector<int> tree_cycle(const std::vector<int>& parent, int a, int b, int* lca) {
+  std::vector<char> on(parent.size(), 0);
+  for (int x = a; x >= 0; x = parent[x]) on[x] = 1;
+  std::vector<int> down;
+  int l = b;
+  while (l >= 0 && !on[l]) down.push_back(l), l = parent[l];
+  if (l < 0) return {};
+  std::vector<int> cycle;
+  for (int x = a; x != l; x = parent[x]) cycle.push_back(x);
+  cycle.push_back(l);
+  cycle.insert(cycle.end(), down.rbegin(), down.rend());
+  *lca = l;
+  return cycle;
+}
+
+// A fused appendage's cut (JointTreeOptions::fusion_radii): the edge from the arc's end node
+// to the far junction, and the nodes walled off for the arc's chain.
+struct Fusion {
+  int end, far;
+  std::vector<int> walled;
+};
+
+// The fused appendages' cuts, on the shortest-path tree from the root; each cut edge is
+// removed from adj.
+std::vector<Fusion> fusion_cuts(EdgeGraph& adj, const Eigen::VectorXd& radius, int root,
+                                const JointTreeOptions& opt) {
+  std::vector<Fusion> cuts;
+  if (!(opt.fusion_radii > 0)) return cuts;
+  const int n = int(adj.size());
+  std::vector<int> parent;
+  const std::vector<double> dist = shortest_paths(adj, root, &parent);
+  for (int a = 0; a < n; ++a)
+    for (auto [b, len] : adj[a]) {
+      if (b < a || parent[a] == b || parent[b] == a) continue;
+      if (!std::isfinite(dist[a]) || !std::isfinite(dist[b])) continue;
+      int l = -1;
+      const std::vector<int> cyc = tree_cycle(parent, a, b, &l);
+      if (cyc.empty()) continue;
+      const double r = std::max(radius[a], radius[b]);
+      if (!(dist[a] + dist[b] + len - 2 * dist[l] < opt.fusion_radii * r)) continue;
+      // The arcs between the cycle's junctions (nodes of degree > 2): the thinnest, if thin.
+      const int m = int(cyc.size());
+      std::vector<int> junction;
+      for (int i = 0; i < m; ++i)
+        if (adj[cyc[i]].size() > 2) junction.push_back(i);
+      if (junction.size() < 2) continue;
+      double total = 0;
+      for (int x : cyc) total += radius[x];
+      int best = -1;
+      double best_ratio = opt.fusion_thin;
+      for (size_t k = 0; k < junction.size(); ++k) {
+        const int i0 = junction[k], i1 = junction[(k + 1) % junction.size()];
+        double sum = 0;
+        int count = 0;
+        for (int i = (i0 + 1) % m; i != i1; i = (i + 1) % m) sum += radius[cyc[i]], ++count;
+        if (count == 0 || count == m - 2) continue;
+        const double ratio = (sum / count) / ((total - sum) / (m - count));
+        if (ratio < best_ratio) best_ratio = ratio, best = int(k);
+      }
+      if (best < 0) continue;
+      const int i0 = junction[best], i1 = junction[(best + 1) % junction.size()];
+      const bool far_is_1 = dist[cyc[i1]] >= dist[cyc[i0]];
+      const int far = cyc[far_is_1 ? i1 : i0], near = cyc[far_is_1 ? i0 : i1];
+      std::vector<char> arc(n, 0), walled(n, 0);
+      for (int i = (i0 + 1) % m; i != i1; i = (i + 1) % m) arc[cyc[i]] = 1;
+      for (int x : cyc) walled[x] = !arc[x] && x != near;
+      for (auto [y, w] : adj[far]) walled[y] = walled[y] || (!arc[y] && y != near);
+      Fusion f{cyc[far_is_1 ? (i1 + m - 1) % m : (i0 + 1) % m], far, {}};
+      for (int x = 0; x < n; ++x)
+        if (walled[x]) f.walled.push_back(x);
+      cuts.push_back(f);
+    }
+  for (const Fusion& f : cuts)
+    for (auto [x, y] : {std::make_pair(f.end, f.far), std::make_pair(f.far, f.end)})
+      adj[x].erase(
+          std::remove_if(adj[x].begin(), adj[x].end(), [&](auto& e) { return e.first == y; }),
+          adj[x].end());
+  return cuts;
+}
+
 }  // namespace
 
 Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
-                          const JointTreeOptions& opt, Eigen::VectorXi* node_joint) {
+                          const JointTreeOptions& opt, Eigen::VectorXi* node_joint,
+                          std::vector<FusedEnd>* fused) {
   const int n = int(s.nodes.rows());
   if (n == 0) throw Error(ErrorCode::internal, "joint tree: empty curve skeleton");
   EdgeGraph adj(n);
@@ -321,6 +404,12 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
     for (int i = 1; i < n; ++i)
       if (stats.area[i] * stats.radius[i] > stats.area[root] * stats.radius[root]) root = i;
   }
+  const std::vector<Fusion> fusions = fusion_cuts(adj, stats.radius, root, opt);
+  auto fusion_cut = [&](int a, int b) {
+    for (const Fusion& f : fusions)
+      if ((f.end == a && f.far == b) || (f.end == b && f.far == a)) return true;
+    return false;
+  };
   // Shortest-path tree from the root: cuts every cycle.
   Tree t;
   t.parent.assign(n, -1);
@@ -349,15 +438,10 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
     // leaves two parallel chains ending at the cut, so the shorter one is dropped.
     for (auto [a, b] : s.edges) {
       if (!t.alive[a] || !t.alive[b] || t.parent[a] == b || t.parent[b] == a) continue;
-      double cycle = dist[a] + dist[b] + t.len(a, b);
-      {  // minus twice the root distance of the lowest common ancestor
-        std::vector<char> on(n, 0);
-        for (int x = a; x >= 0; x = t.parent[x]) on[x] = 1;
-        int l = b;
-        while (l >= 0 && !on[l]) l = t.parent[l];
-        if (l < 0) continue;
-        cycle -= 2 * dist[l];
-      }
+      if (fusion_cut(a, b)) continue;
+      int l = -1;
+      if (tree_cycle(t.parent, a, b, &l).empty()) continue;
+      const double cycle = dist[a] + dist[b] + t.len(a, b) - 2 * dist[l];
       double r = std::max(t.radius[a], t.radius[b]);
       if (!(cycle < opt.cycle_radii * r)) continue;
       double inf = std::numeric_limits<double>::infinity(), lu = inf, lv = inf;
@@ -551,6 +635,8 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
       if (nchild[out_index[j]] == 0) J.name = "limb_" + std::to_string(b) + "_end";
     }
   }
+  Eigen::VectorXi own_node_joint;
+  if (!node_joint && fused) node_joint = &own_node_joint;
   if (node_joint) {
     node_joint->resize(n);
     for (int i = 0; i < n; ++i) {
@@ -567,6 +653,16 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
         }
       }
       (*node_joint)[i] = out_index[resolve(j)];
+    }
+  }
+  if (fused) {
+    fused->clear();
+    std::vector<int> children(sk.joints.size(), 0);
+    for (const Joint& J : sk.joints)
+      if (J.parent >= 0) ++children[J.parent];
+    for (const Fusion& f : fusions) {
+      const int j = (*node_joint)[f.end];
+      if (j > 0 && children[j] == 0) fused->push_back({j, f.walled});
     }
   }
   return sk;

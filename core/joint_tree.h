@@ -36,6 +36,13 @@ struct JointTreeOptions {
   // A cycle shorter than this many local radii (the larger at its cut) is a loop inside a
   // limb, not a handle: of the two chains its cut leaves, the shorter is dropped.
   double cycle_radii = 12.0;
+  // A cycle shorter than fusion_radii local radii with an arc between two of its junctions
+  // whose nodes' mean radius is under fusion_thin times that of the cycle's other nodes is
+  // an appendage whose end is fused to a limb (elephant's tail, a ring with its tip grown
+  // into the thigh): the cycle is cut at the arc's end by the junction farther from the
+  // root, so the arc stays one chain, and its leaf is reported (FusedEnd). 0: off.
+  double fusion_radii = 7.0;
+  double fusion_thin = 0.45;
   // The root is the node of largest region volume (area x radius): a torso. On a curve
   // that is mostly loop (at least loop_fraction of its length on cycles: a knot, a ring)
   // that node is a matter of sampling, so there the root is a thickest place: a peak (no
@@ -62,16 +69,27 @@ struct NodeStats {
 
 NodeStats node_stats(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const CurveSkeleton& s);
 
+// A leaf at the cut of a fused appendage (JointTreeOptions::fusion_radii): its joint, and
+// the curve nodes on the other side of the fusion (the cycle's other nodes but the near
+// junction, and the far junction's neighbours off the cycle), whose mesh regions the
+// appendage's chain must not cross.
+struct FusedEnd {
+  int joint = -1;
+  std::vector<int> walled_nodes;
+};
+
 // Builds the joint tree.
 // @param[in]  s      the refined curve skeleton (nodes in the coordinates of V)
 // @param[in]  stats  from node_stats
 // @param[out] node_joint  #N: the joint that represents each curve-skeleton node
+// @param[out] fused  the leaves at fused appendages' cuts that are still leaves of the tree
 // @return the skeleton: joint 0 is the root (the node of largest region volume, area times
 //   radius); every cycle is cut; parents come before children; names are unique:
 //   "root", then "limb_<b>_<k>" for the k-th joint (1-based) of branch b, branches
 //   numbered 1.. from the root outwards, the last joint of an end branch "limb_<b>_end".
 Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
-                          const JointTreeOptions& options, Eigen::VectorXi* node_joint = nullptr);
+                          const JointTreeOptions& options, Eigen::VectorXi* node_joint = nullptr,
+                          std::vector<FusedEnd>* fused = nullptr);
 
 }  // namespace meshrig
 

@@ -128,9 +128,18 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
   jopt.max_joints = options.max_joints;
   jopt.inside = &inside;
   Eigen::VectorXi node_joint;
-  result.skeleton = build_joint_tree(curve, stats, jopt, &node_joint);
+  std::vector<FusedEnd> fused_ends;
+  result.skeleton = build_joint_tree(curve, stats, jopt, &node_joint, &fused_ends);
   Eigen::VectorXi proxy_joint(PV.rows());
   for (Eigen::Index v = 0; v < PV.rows(); ++v) proxy_joint[v] = node_joint[curve.vertex_node[v]];
+  std::vector<FusedLeaf> fused;
+  for (const FusedEnd& e : fused_ends) {
+    std::vector<char> walled_node(curve.nodes.rows(), 0);
+    for (int x : e.walled_nodes) walled_node[x] = 1;
+    FusedLeaf f{e.joint, std::vector<char>(PV.rows(), 0)};
+    for (Eigen::Index v = 0; v < PV.rows(); ++v) f.walled[v] = walled_node[curve.vertex_node[v]];
+    fused.push_back(std::move(f));
+  }
   FitOptions fopt = options.fit;
   fopt.max_joints = options.max_joints;
   fopt.chain_spacing *= chain_spacing_scale(options.detail);
@@ -144,7 +153,7 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
     for (const GeodesicTip& t : geodesic_tips(DV, DF, gopt))
       fine.push_back({DV.row(t.vertex).transpose(), t.persistence});
   }
-  fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt, fine);
+  fit_to_mesh(PV, PF, inside, proxy_joint, result.skeleton, fopt, fine, fused);
   if (PV.rows() < V.rows())
     keep_inside_input(V, mesh.F, inside, proxy_joint, result.skeleton, fopt);
 

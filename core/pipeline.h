@@ -82,10 +82,10 @@ struct RigOptions {
 
 // The extraction modes of the CLI (--extraction) and the API (options.extraction):
 // "stable", the default (remesh_proxy, the intrinsic Delaunay Laplacian, fine_tips and
-// stable_fit(): leaves and joints move little under subdivision and with the scale;
-// elephant's tail, fused to its leg, is lost), or "qem" (the QEM decimation as the proxy,
-// the cotangent Laplacian, FitOptions' defaults: the default until session 7, which still
-// accepts its old name "default", so stored jobs and scripts keep their meaning).
+// stable_fit(): leaves and joints move little under subdivision and with the scale), or
+// "qem" (the QEM decimation as the proxy, the cotangent Laplacian, FitOptions' defaults:
+// the default until session 7, which still accepts its old name "default", so stored jobs
+// and scripts keep their meaning).
 // Sets remesh_proxy, contraction_laplacian, fine_tips and the fit fields set_fit_mode
 // sets; throws invalid_options for another name.
 void set_extraction(RigOptions& options, const std::string& mode);

@@ -99,7 +99,7 @@ int cmd_rig(int argc, char** argv) {
        {"max-joints", "N", "at most N joints (0: no cap)", "0"},
        {"extraction", "MODE",
         "stable (a remeshed proxy: leaves and joints move little under subdivision and "
-        "scaling; a tail fused to a leg may be lost) or qem (the QEM proxy)",
+        "scaling) or qem (the QEM proxy)",
         "stable"},
        {"skeleton", "FILE", "skeleton JSON to skin with: skips the extraction", ""},
        {"outputs", "LIST", "files to write, a subset of dae,glb,json", "dae,glb,json"},

@@ -306,12 +306,13 @@ TEST(Skeleton, LeafJointAtEveryNamedExtremity) {
     expect_extremities(name);
 }
 
-// DISABLED: measured failure of the default (stable) extraction: elephant's tail, fused to
-// its hind leg, has no leaf (the nearest is 0.122 diagonals off; its skeleton cycle is
-// 5.96 local radii long, under the joint tree's 12, so its chain is dropped like the
-// ears'). The four feet and the trunk are found (0.008-0.019); the qem extraction finds
-// all six (QemExtractionLeafAtEveryNamedExtremity).
-TEST(Skeleton, DISABLED_ElephantLeafAtEveryNamedExtremity) {
+// Elephant's tail is a ring: it leaves the rump and its tip is grown into the thigh, so its
+// skeleton cycle is short (6.0 local radii) and was dropped like a loop inside a limb (the
+// nearest leaf 0.122 diagonals off). As a fused appendage (JointTreeOptions::fusion_radii:
+// its arc's mean radius is 0.32 of the cycle's other nodes') it stays one chain, cut at the
+// thigh: the tail's leaf is 0.019 from the named point, the four feet and the trunk
+// 0.003-0.019.
+TEST(Skeleton, ElephantLeafAtEveryNamedExtremity) {
   expect_extremities("elephant.off");
 }
 
@@ -482,14 +483,16 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
 
 // The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian +
 // band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man,
-// homer and camel, and after one Loop subdivision the same number of leaves within 0.03
-// diagonals (measured: man 0.008, homer 0.021, camel 0.012, elephant 0.008) and all joints
+// homer, camel and elephant, and after one Loop subdivision the same number of leaves within 0.03
+// diagonals (measured: man 0.008, homer 0.021, camel 0.012, elephant 0.020) and all joints
 // within issue 3's 0.03 (man 0.021, homer 0.021, camel 0.028, elephant 0.029). Camel meets
 // it since session 12's twig rule (FitOptions::twig_length; 7 -> 6 leaves and joints 0.094
 // apart before). Elephant's joints went 0.025 -> 0.037 with that rule (without its two
 // tipless head twigs, a head chain's top lay 0.180 along the surface as read and 0.225
 // after), and back to 0.029 with the band chains' fast marching
-// (FitOptions::chain_fast_marching). Elephant's tail is lost in this mode (README).
+// (FitOptions::chain_fast_marching). Elephant's fused tail has its leaf since session 14
+// (JointTreeOptions::fusion_radii): 7 -> 8 leaves at both resolutions, the tail's leaf 0.020
+// apart, joints still 0.029.
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
   o.compute_weights = false;
@@ -502,7 +505,7 @@ TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
     EXPECT_GE(a.joints.size(), 8u);
     EXPECT_LE(a.joints.size(), 80u);
     quality::expect_inside(m.V, m.F, a);
-    if (std::string(name) != "elephant.off") quality::expect_extremities(name, m, a);
+    quality::expect_extremities(name, m, a);
     const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
     std::vector<int> la = leaves(a), lb = leaves(b);
     EXPECT_EQ(la.size(), lb.size());
@@ -740,6 +743,64 @@ TEST(JointTree, LoopRootAtItsThickestPlace) {
   opt.root_smoothing = 0.1;
   opt.loop_fraction = 1.01;  // never a loop: the same
   EXPECT_LT((root_of(opt) - Eigen::Vector3d(curve.nodes.row(15).transpose())).norm(), 1e-9);
+}
+
+// A body (9 nodes along x, radius 0.08), a leg hanging from its end node (6 nodes down y,
+// the same radius) and a thin tail (radius 0.015) from the body's second node whose last
+// node is joined to the leg's third node. The shortest-path tree from the root (the body's
+// middle) leaves that join out: a cycle of 6.2 radii of the leg, the tail's nodes 0.19 of
+// the others' radius. The tail stays one chain, cut at the leg: a leaf at its last node,
+// reported as a fused end, with the cycle's other side walled off (the body's end node and
+// the leg's first four nodes, not the near junction). With the rule off, the cycle (under
+// cycle_radii) is a loop inside a limb: the chain at its cut, the whole tail, is dropped.
+TEST(JointTree, FusedAppendageStaysOneChain) {
+  CurveSkeleton curve;
+  std::vector<Eigen::Vector3d> p;
+  std::vector<double> r;
+  for (int i = 0; i < 9; ++i) p.push_back({0.05 * i, 0, 0}), r.push_back(0.08);    // 0..8 body
+  for (int i = 1; i <= 6; ++i) p.push_back({0, -0.05 * i, 0}), r.push_back(0.08);  // 9..14 leg
+  for (const Eigen::Vector3d& q :
+       {Eigen::Vector3d(-0.03, -0.02, 0.06), Eigen::Vector3d(-0.07, -0.06, 0.06),
+        Eigen::Vector3d(-0.04, -0.13, 0.03)})
+    p.push_back(q), r.push_back(0.015);  // 15..17 tail
+  const int n = int(p.size());
+  curve.nodes.resize(n, 3);
+  NodeStats stats;
+  stats.area.resize(n);
+  stats.radius.resize(n);
+  stats.points.resize(n);
+  for (int i = 0; i < n; ++i) {
+    curve.nodes.row(i) = p[i].transpose();
+    stats.radius[i] = r[i];
+    stats.area[i] = (i == 4 ? 10.0 : 1.0) * r[i];  // the root: the body's middle
+  }
+  auto link = [&](int a, int b) { curve.edges.push_back({std::min(a, b), std::max(a, b)}); };
+  for (int i = 0; i < 8; ++i) link(i, i + 1);  // the body
+  link(0, 9);
+  for (int i = 9; i < 14; ++i) link(i, i + 1);  // the leg
+  link(1, 15), link(15, 16), link(16, 17);      // the tail
+  link(17, 11);                                 // grown into the leg
+  std::sort(curve.edges.begin(), curve.edges.end());
+  curve.vertex_node = Eigen::VectorXi::Zero(0);
+  const Eigen::Vector3d tip = p[17];
+  auto leaf_at_tip = [&](const Skeleton& s) {
+    for (int l : leaves(s))
+      if ((s.joints[l].position - tip).norm() < 1e-9) return l;
+    return -1;
+  };
+  JointTreeOptions opt;
+  std::vector<FusedEnd> fused;
+  const Skeleton s = build_joint_tree(curve, stats, opt, nullptr, &fused);
+  expect_tree(s);
+  const int leaf = leaf_at_tip(s);
+  ASSERT_GE(leaf, 0);
+  ASSERT_EQ(fused.size(), 1u);
+  EXPECT_EQ(fused[0].joint, leaf);
+  EXPECT_EQ(fused[0].walled_nodes, (std::vector<int>{0, 9, 10, 11, 12}));
+  opt.fusion_radii = 0;
+  const Skeleton off = build_joint_tree(curve, stats, opt, nullptr, &fused);
+  EXPECT_EQ(leaf_at_tip(off), -1);
+  EXPECT_TRUE(fused.empty());
 }
 
 // Where the knot's loop is cut stays put after one Loop subdivision: the root within 0.03
