@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <queue>
 #include <string>
 #include <vector>
@@ -144,12 +145,24 @@ void prune_twigs(Tree& t, double prune_radii, double reach_radii, double protrud
   }
 }
 
-// Merges branch points joined by a short path (the lower one into the upper one).
+// Merges branch points joined by a short path (the lower one into the upper one), the one
+// farthest from the root along the tree first: the result does not depend on how the nodes
+// are numbered (merging a middle branch point into the root first can leave a lower one out
+// of reach).
 void merge_branch_points(Tree& t, double merge_radii) {
+  const int n = int(t.parent.size());
   bool changed = true;
   while (changed) {
     changed = false;
-    for (int b = 0; b < int(t.parent.size()) && !changed; ++b) {
+    std::vector<double> depth(n, 0.0);
+    for (int b = 0; b < n; ++b)
+      for (int x = b; t.alive[x] && t.parent[x] >= 0; x = t.parent[x])
+        depth[b] += t.len(x, t.parent[x]);
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return depth[a] > depth[b]; });
+    for (int b : order) {
+      if (changed) break;
       if (!t.alive[b] || b == t.root || t.num_children(b) < 2) continue;
       // Walk up from b to the next key node.
       std::vector<int> path;

@@ -484,15 +484,15 @@ TEST(Skeleton, RemeshedProxyWithFixedLaplacianOnManAndHomer) {
 // The "stable" extraction (set_extraction: remeshed proxy + intrinsic Delaunay Laplacian +
 // band chains): one tree of 8-80 joints inside the mesh, with the named extremities of man,
 // homer, camel and elephant, and after one Loop subdivision the same number of leaves within 0.03
-// diagonals (measured: man 0.008, homer 0.021, camel 0.012, elephant 0.020) and all joints
+// diagonals (measured: man 0.008, homer 0.021, camel 0.012, elephant 0.012) and all joints
 // within issue 3's 0.03 (man 0.021, homer 0.021, camel 0.028, elephant 0.029). Camel meets
 // it since session 12's twig rule (FitOptions::twig_length; 7 -> 6 leaves and joints 0.094
 // apart before). Elephant's joints went 0.025 -> 0.037 with that rule (without its two
 // tipless head twigs, a head chain's top lay 0.180 along the surface as read and 0.225
 // after), and back to 0.029 with the band chains' fast marching
 // (FitOptions::chain_fast_marching). Elephant's fused tail has its leaf since session 14
-// (JointTreeOptions::fusion_radii): 7 -> 8 leaves at both resolutions, the tail's leaf 0.020
-// apart, joints still 0.029.
+// (JointTreeOptions::fusion_radii): 7 -> 8 leaves at both resolutions, leaves 0.012 apart,
+// joints still 0.029.
 TEST(Skeleton, StableExtractionKeepsLeavesUnderSubdivision) {
   RigOptions o;
   o.compute_weights = false;
@@ -801,6 +801,73 @@ TEST(JointTree, FusedAppendageStaysOneChain) {
   const Skeleton off = build_joint_tree(curve, stats, opt, nullptr, &fused);
   EXPECT_EQ(leaf_at_tip(off), -1);
   EXPECT_TRUE(fused.empty());
+}
+
+// A root (radius 0.1) with two limbs, a hip branch point 0.07 behind it (within the 0.8
+// radii of merge_radii) and a rump branch point 0.06 behind the hip (within 0.8 of the
+// hip's 0.08, but 0.13 from the root), each with its own limbs. Branch points merge from
+// the one farthest from the root, so the joint tree is the same whichever of hip and rump
+// has the lower node index (the rump merges into the hip, which is then too far from the
+// root); in index order, the hip merged into the root first when it came first, and the
+// rump was then out of reach.
+TEST(JointTree, BranchPointMergesDoNotDependOnNodeOrder) {
+  auto build = [](bool rump_first) {
+    std::vector<Eigen::Vector3d> p = {{0, 0, 0}};  // 0: the root
+    std::vector<double> r = {0.1};
+    std::vector<std::pair<int, int>> e;
+    auto chain = [&](int from, Eigen::Vector3d step, double radius) {
+      for (int k = 1; k <= 3; ++k) {
+        p.push_back(p[from] + k * step), r.push_back(radius);
+        e.push_back({k == 1 ? from : int(p.size()) - 2, int(p.size()) - 1});
+      }
+    };
+    chain(0, {0.1, 0, 0}, 0.05);
+    chain(0, {0, 0.1, 0}, 0.05);
+    const Eigen::Vector3d hip(-0.07, 0, 0), rump(-0.13, 0, 0);
+    p.push_back(rump_first ? rump : hip), r.push_back(0.08);
+    p.push_back(rump_first ? hip : rump), r.push_back(0.08);
+    const int h = rump_first ? 8 : 7, q = rump_first ? 7 : 8;
+    e.push_back({0, h});
+    e.push_back({h, q});
+    chain(h, {0, -0.1, 0}, 0.04);  // the hip's leg
+    chain(q, {-0.1, 0, 0}, 0.03);  // the tail
+    chain(q, {0, 0, -0.1}, 0.04);  // the other leg
+    const int n = int(p.size());
+    CurveSkeleton curve;
+    curve.nodes.resize(n, 3);
+    NodeStats stats;
+    stats.area.resize(n);
+    stats.radius.resize(n);
+    stats.points.resize(n);
+    for (int i = 0; i < n; ++i) {
+      curve.nodes.row(i) = p[i].transpose();
+      stats.radius[i] = r[i];
+      stats.area[i] = (i == 0 ? 10.0 : 1.0) * r[i];
+    }
+    for (auto [a, b] : e) curve.edges.push_back({std::min(a, b), std::max(a, b)});
+    std::sort(curve.edges.begin(), curve.edges.end());
+    curve.vertex_node = Eigen::VectorXi::Zero(0);
+    JointTreeOptions opt;
+    opt.fusion_radii = 0;
+    const Skeleton s = build_joint_tree(curve, stats, opt);
+    std::vector<std::pair<int, std::array<double, 3>>> joints;  // (bone degree, position)
+    const std::vector<int> degree = bone_degrees(s);
+    for (size_t j = 0; j < s.joints.size(); ++j) {
+      const Eigen::Vector3d x = s.joints[j].position;
+      joints.push_back({degree[j], {x.x(), x.y(), x.z()}});
+    }
+    std::sort(joints.begin(), joints.end());
+    return joints;
+  };
+  const auto a = build(false), b = build(true);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].first, b[i].first);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[i].second[c], b[i].second[c], 1e-12);
+  }
+  int junctions = 0;  // the root and the merged hip-and-rump
+  for (const auto& [d, x] : a) junctions += d >= 3;
+  EXPECT_EQ(junctions, 2);
 }
 
 // Where the knot's loop is cut stays put after one Loop subdivision: the root within 0.03
