@@ -48,6 +48,33 @@ using quality::diagonal;
 using quality::expect_tree;
 using quality::leaves;
 
+// A synthetic curve skeleton for the joint tree: node positions, their region radii and
+// areas, and edges (either order). No mesh: no vertex maps to a node.
+struct SyntheticCurve {
+  CurveSkeleton curve;
+  NodeStats stats;
+};
+
+SyntheticCurve synthetic_curve(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& r,
+                               const std::vector<double>& area,
+                               const std::vector<std::pair<int, int>>& edges) {
+  const int n = int(p.size());
+  SyntheticCurve c;
+  c.curve.nodes.resize(n, 3);
+  c.stats.area.resize(n);
+  c.stats.radius.resize(n);
+  c.stats.points.resize(n);
+  for (int i = 0; i < n; ++i) {
+    c.curve.nodes.row(i) = p[i].transpose();
+    c.stats.radius[i] = r[i];
+    c.stats.area[i] = area[i];
+  }
+  for (auto [a, b] : edges) c.curve.edges.push_back({std::min(a, b), std::max(a, b)});
+  std::sort(c.curve.edges.begin(), c.curve.edges.end());
+  c.curve.vertex_node = Eigen::VectorXi::Zero(0);
+  return c;
+}
+
 // Rig results are cached per mesh: several tests look at the same skeleton.
 const RigResult& rig_of(const std::string& name) {
   static std::map<std::string, RigResult> cache;
@@ -717,21 +744,19 @@ TEST(JointTree, LoopRootAtItsThickestPlace) {
   const int n = 90;
   const double pi = std::acos(-1.0);
   const Eigen::Vector3d centre(0.12, 0.04, 0.0);
-  CurveSkeleton curve;
-  curve.nodes.resize(n, 3);
-  NodeStats stats;
-  stats.area.resize(n);
-  stats.radius.resize(n);
-  stats.points.resize(n);
+  std::vector<Eigen::Vector3d> p;
+  std::vector<double> r, area;
+  std::vector<std::pair<int, int>> e;
   for (int i = 0; i < n; ++i) {
     const double a = 2 * pi * i / n;
-    curve.nodes.row(i) = (centre + 0.4 * Eigen::Vector3d(std::cos(a), std::sin(a), 0)).transpose();
-    stats.radius[i] = 0.05 + 0.01 * std::cos(3 * a);
-    stats.area[i] = (i == 15 ? 3.0 : 1.0) * 2 * pi * stats.radius[i] * (2 * pi * 0.4 / n);
-    curve.edges.push_back({std::min(i, (i + 1) % n), std::max(i, (i + 1) % n)});
+    p.push_back(centre + 0.4 * Eigen::Vector3d(std::cos(a), std::sin(a), 0));
+    r.push_back(0.05 + 0.01 * std::cos(3 * a));
+    area.push_back((i == 15 ? 3.0 : 1.0) * 2 * pi * r.back() * (2 * pi * 0.4 / n));
+    e.push_back({i, (i + 1) % n});
   }
-  std::sort(curve.edges.begin(), curve.edges.end());
-  curve.vertex_node = Eigen::VectorXi::Zero(0);
+  const SyntheticCurve synthetic = synthetic_curve(p, r, area, e);
+  const CurveSkeleton& curve = synthetic.curve;
+  const NodeStats& stats = synthetic.stats;
   auto root_of = [&](const JointTreeOptions& o) {
     return Eigen::Vector3d(build_joint_tree(curve, stats, o).joints[0].position);
   };
@@ -754,7 +779,6 @@ TEST(JointTree, LoopRootAtItsThickestPlace) {
 // the leg's first four nodes, not the near junction). With the rule off, the cycle (under
 // cycle_radii) is a loop inside a limb: the chain at its cut, the whole tail, is dropped.
 TEST(JointTree, FusedAppendageStaysOneChain) {
-  CurveSkeleton curve;
   std::vector<Eigen::Vector3d> p;
   std::vector<double> r;
   for (int i = 0; i < 9; ++i) p.push_back({0.05 * i, 0, 0}), r.push_back(0.08);    // 0..8 body
@@ -763,25 +787,17 @@ TEST(JointTree, FusedAppendageStaysOneChain) {
        {Eigen::Vector3d(-0.03, -0.02, 0.06), Eigen::Vector3d(-0.07, -0.06, 0.06),
         Eigen::Vector3d(-0.04, -0.13, 0.03)})
     p.push_back(q), r.push_back(0.015);  // 15..17 tail
-  const int n = int(p.size());
-  curve.nodes.resize(n, 3);
-  NodeStats stats;
-  stats.area.resize(n);
-  stats.radius.resize(n);
-  stats.points.resize(n);
-  for (int i = 0; i < n; ++i) {
-    curve.nodes.row(i) = p[i].transpose();
-    stats.radius[i] = r[i];
-    stats.area[i] = (i == 4 ? 10.0 : 1.0) * r[i];  // the root: the body's middle
-  }
-  auto link = [&](int a, int b) { curve.edges.push_back({std::min(a, b), std::max(a, b)}); };
-  for (int i = 0; i < 8; ++i) link(i, i + 1);  // the body
-  link(0, 9);
-  for (int i = 9; i < 14; ++i) link(i, i + 1);  // the leg
-  link(1, 15), link(15, 16), link(16, 17);      // the tail
-  link(17, 11);                                 // grown into the leg
-  std::sort(curve.edges.begin(), curve.edges.end());
-  curve.vertex_node = Eigen::VectorXi::Zero(0);
+  std::vector<double> area = r;
+  area[4] *= 10;  // the root: the body's middle
+  std::vector<std::pair<int, int>> e;
+  for (int i = 0; i < 8; ++i) e.push_back({i, i + 1});  // the body
+  e.push_back({0, 9});
+  for (int i = 9; i < 14; ++i) e.push_back({i, i + 1});                // the leg
+  e.push_back({1, 15}), e.push_back({15, 16}), e.push_back({16, 17});  // the tail
+  e.push_back({17, 11});                                               // grown into the leg
+  const SyntheticCurve synthetic = synthetic_curve(p, r, area, e);
+  const CurveSkeleton& curve = synthetic.curve;
+  const NodeStats& stats = synthetic.stats;
   const Eigen::Vector3d tip = p[17];
   auto leaf_at_tip = [&](const Skeleton& s) {
     for (int l : leaves(s))
@@ -832,21 +848,11 @@ TEST(JointTree, BranchPointMergesDoNotDependOnNodeOrder) {
     chain(h, {0, -0.1, 0}, 0.04);  // the hip's leg
     chain(q, {-0.1, 0, 0}, 0.03);  // the tail
     chain(q, {0, 0, -0.1}, 0.04);  // the other leg
-    const int n = int(p.size());
-    CurveSkeleton curve;
-    curve.nodes.resize(n, 3);
-    NodeStats stats;
-    stats.area.resize(n);
-    stats.radius.resize(n);
-    stats.points.resize(n);
-    for (int i = 0; i < n; ++i) {
-      curve.nodes.row(i) = p[i].transpose();
-      stats.radius[i] = r[i];
-      stats.area[i] = (i == 0 ? 10.0 : 1.0) * r[i];
-    }
-    for (auto [a, b] : e) curve.edges.push_back({std::min(a, b), std::max(a, b)});
-    std::sort(curve.edges.begin(), curve.edges.end());
-    curve.vertex_node = Eigen::VectorXi::Zero(0);
+    std::vector<double> area = r;
+    area[0] *= 10;  // the root
+    const SyntheticCurve synthetic = synthetic_curve(p, r, area, e);
+    const CurveSkeleton& curve = synthetic.curve;
+    const NodeStats& stats = synthetic.stats;
     JointTreeOptions opt;
     opt.fusion_radii = 0;
     const Skeleton s = build_joint_tree(curve, stats, opt);
