@@ -466,15 +466,16 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
   }
 }
 
-// twig_length: end branches shorter than that with no tip of twig_tip_persistence within
-// twig_tip_reach of their leaf are flagged gone, but the last end branch of a junction and
-// the fused leaves'.
+// The entry of `fused` for that joint, or null.
 const FusedLeaf* find_fused(const std::vector<FusedLeaf>& fused, int joint) {
   for (const FusedLeaf& f : fused)
     if (f.joint == joint) return &f;
   return nullptr;
 }
 
+// twig_length: end branches shorter than that with no tip of twig_tip_persistence within
+// twig_tip_reach of their leaf are flagged gone, but the last end branch of a junction and
+// the fused leaves'.
 void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOptions& opt,
                 const std::vector<FineTip>& fine_tips, const std::vector<FusedLeaf>& fused) {
   if (!(opt.twig_length > 0)) return;
@@ -658,7 +659,7 @@ bool at_loop_cut(const Surface& S, const Eigen::VectorXi& vertex_joint, const Wo
 // centroids of the geodesic distance from the leaf's nearest surface vertex, at multiples of
 // chain_spacing up to chain_top_gap spacings short of the branch top (intrinsic, so the same
 // for any sampling of the same surface); from a loop's cut, from the leaf's cross-section
-// (chain_cut_radii).
+// (chain_cut_radii); from a fused leaf, with the fusion's other side walled off.
 void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& w,
                  const Eigen::VectorXi& vertex_joint, Work& k, const FitOptions& opt,
                  const std::vector<FusedLeaf>& fused) {

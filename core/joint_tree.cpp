@@ -371,7 +371,7 @@ std::vector<Fusion> fusion_cuts(EdgeGraph& adj, const Eigen::VectorXd& radius, i
         double sum = 0;
         int count = 0;
         for (int i = (i0 + 1) % m; i != i1; i = (i + 1) % m) sum += radius[cyc[i]], ++count;
-        if (count == 0 || count == m - 2) continue;
+        if (count == 0 || count == m - 2) continue;  // nothing but junctions to compare with
         const double ratio = (sum / count) / ((total - sum) / (m - count));
         if (ratio < best_ratio) best_ratio = ratio, best = int(k);
       }
@@ -446,9 +446,10 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
       if (!t.alive[i]) t.owner[i] = root;  // unreachable (should not happen on one component)
       if (t.alive[i] && t.parent[i] >= 0) t.children[t.parent[i]].push_back(i);
     }
-    // Each edge left out of the tree closed a cycle. A cycle shorter than cycle_radii
-    // local radii is a loop that surgery left inside a limb, not a handle: cutting it
-    // leaves two parallel chains ending at the cut, so the shorter one is dropped.
+    // Each edge left out of the tree closed a cycle (but the fused appendages' cuts, above).
+    // A cycle shorter than cycle_radii local radii is a loop that surgery left inside a
+    // limb, not a handle: cutting it leaves two parallel chains ending at the cut, so the
+    // shorter one is dropped.
     for (auto [a, b] : s.edges) {
       if (!t.alive[a] || !t.alive[b] || t.parent[a] == b || t.parent[b] == a) continue;
       if (fusion_cut(a, b)) continue;
