@@ -388,11 +388,12 @@ std::vector<Fusion> fusion_cuts(EdgeGraph& adj, const Eigen::VectorXd& radius, i
         if (walled[x]) f.walled.push_back(x);
       cuts.push_back(f);
     }
-  for (const Fusion& f : cuts)
-    for (auto [x, y] : {std::make_pair(f.end, f.far), std::make_pair(f.far, f.end)})
-      adj[x].erase(
-          std::remove_if(adj[x].begin(), adj[x].end(), [&](auto& e) { return e.first == y; }),
-          adj[x].end());
+  auto unlink = [&](int x, int y) {
+    auto& e = adj[x];
+    e.erase(std::remove_if(e.begin(), e.end(), [y](const auto& p) { return p.first == y; }),
+            e.end());
+  };
+  for (const Fusion& f : cuts) unlink(f.end, f.far), unlink(f.far, f.end);
   return cuts;
 }
 
