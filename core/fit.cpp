@@ -847,21 +847,16 @@ std::vector<std::pair<double, int>> leaves_by_length(const Work& k,
   return found;
 }
 
-// The leaf nearest `from` along the bones, through its neighbour `first` (-1: none).
-int nearest_leaf(const Work& k, const std::vector<std::vector<int>>& nb, int from, int first) {
-  const std::vector<std::pair<double, int>> found = leaves_by_length(k, nb, from, first);
-  return found.empty() ? -1 : found.front().second;
-}
-
-// The leaves through `first` whose length along the bones from `from` is at most (1 + tie)
-// times the nearest's, nearest first.
+// The leaves reached from `from` through its neighbour `first` that count for its saddle
+// band: the nearest along the bones, then (tie > 0) the others within (1 + tie) times its
+// length, nearest first; empty when there is none.
 std::vector<int> near_leaves(const Work& k, const std::vector<std::vector<int>>& nb, int from,
                              int first, double tie) {
   std::vector<int> out;
   const std::vector<std::pair<double, int>> found = leaves_by_length(k, nb, from, first);
-  if (found.empty()) return out;
-  for (auto [length, j] : found)
-    if (length <= (1 + tie) * found.front().first) out.push_back(j);
+  for (size_t i = 0; i < found.size(); ++i)
+    if (i == 0 || (tie > 0 && found[i].first <= (1 + tie) * found.front().first))
+      out.push_back(found[i].second);
   return out;
 }
 
@@ -896,9 +891,11 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
   std::vector<std::pair<int, Eigen::Vector3d>> moves;
   for (int J = 0; J < n; ++J) {
     if (k.gone[J] || nb[J].size() < 3) continue;
+    std::vector<std::vector<int>> near;  // per branch: its nearest leaf first
+    for (int first : nb[J]) near.push_back(near_leaves(k, nb, J, first, opt.junction_leaf_tie));
+    if (std::any_of(near.begin(), near.end(), [](const auto& l) { return l.empty(); })) continue;
     std::vector<int> leaf;
-    for (int first : nb[J]) leaf.push_back(nearest_leaf(k, nb, J, first));
-    if (std::count(leaf.begin(), leaf.end(), -1) > 0) continue;
+    for (const auto& l : near) leaf.push_back(l.front());
     std::vector<int> source;  // each leaf's nearest surface vertex
     for (int l : leaf) source.push_back(S.nearest(k.pos[l]));
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -909,12 +906,9 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
         if (o != i) ends.push_back(source[o]);
       // The band at the saddle from the nearest leaf, and (junction_leaf_tie) the mean with
       // the branch's other leaves about as near; without the nearest's, no move.
-      const std::vector<int> near = opt.junction_leaf_tie > 0
-                                        ? near_leaves(k, nb, J, nb[J][i], opt.junction_leaf_tie)
-                                        : std::vector<int>{leaf[i]};
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       double count = 0;
-      for (int l : near) {  // the nearest (leaf[i]) first
+      for (int l : near[i]) {  // the nearest (leaf[i]) first
         const int from = l == leaf[i] ? source[i] : S.nearest(k.pos[l]);
         const std::vector<double>& d = fields.from(from).d;
         const int saddle = saddle_vertex(S, d, fields.farthest_first(from), ends);

@@ -419,11 +419,6 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
       if (stats.area[i] * stats.radius[i] > stats.area[root] * stats.radius[root]) root = i;
   }
   const std::vector<Fusion> fusions = fusion_cuts(adj, stats.radius, root, opt);
-  auto fusion_cut = [&](int a, int b) {
-    for (const Fusion& f : fusions)
-      if ((f.end == a && f.far == b) || (f.end == b && f.far == a)) return true;
-    return false;
-  };
   // Shortest-path tree from the root: cuts every cycle.
   Tree t;
   t.parent.assign(n, -1);
@@ -447,28 +442,29 @@ Skeleton build_joint_tree(const CurveSkeleton& s, const NodeStats& stats,
       if (!t.alive[i]) t.owner[i] = root;  // unreachable (should not happen on one component)
       if (t.alive[i] && t.parent[i] >= 0) t.children[t.parent[i]].push_back(i);
     }
-    // Each edge left out of the tree closed a cycle (but the fused appendages' cuts, above).
-    // A cycle shorter than cycle_radii local radii is a loop that surgery left inside a
-    // limb, not a handle: cutting it leaves two parallel chains ending at the cut, so the
-    // shorter one is dropped.
-    for (auto [a, b] : s.edges) {
-      if (!t.alive[a] || !t.alive[b] || t.parent[a] == b || t.parent[b] == a) continue;
-      if (fusion_cut(a, b)) continue;
-      int l = -1;
-      if (tree_cycle(t.parent, a, b, &l).empty()) continue;
-      const double cycle = dist[a] + dist[b] + t.len(a, b) - 2 * dist[l];
-      double r = std::max(t.radius[a], t.radius[b]);
-      if (!(cycle < opt.cycle_radii * r)) continue;
-      double inf = std::numeric_limits<double>::infinity(), lu = inf, lv = inf;
-      std::vector<int> pu, pv;
-      int tu = -1, tv = -1;
-      if (t.num_children(a) == 0) tu = chain_top(t, a, lu, &pu);
-      if (t.num_children(b) == 0) tv = chain_top(t, b, lv, &pv);
-      if (tu < 0 && tv < 0) continue;
-      const std::vector<int>& drop = lu <= lv ? pu : pv;
-      int top = lu <= lv ? tu : tv;
-      t.drop_chain(drop, top);
-    }
+    // Each edge left out of the tree closed a cycle (the fused appendages' cuts are no
+    // longer in adj). A cycle shorter than cycle_radii local radii is a loop that surgery
+    // left inside a limb, not a handle: cutting it leaves two parallel chains ending at the
+    // cut, so the shorter one is dropped. Edges in the order of s.edges (sorted).
+    for (int a = 0; a < n; ++a)
+      for (auto [b, len] : adj[a]) {
+        if (b < a) continue;
+        if (!t.alive[a] || !t.alive[b] || t.parent[a] == b || t.parent[b] == a) continue;
+        int l = -1;
+        if (tree_cycle(t.parent, a, b, &l).empty()) continue;
+        const double cycle = dist[a] + dist[b] + len - 2 * dist[l];
+        double r = std::max(t.radius[a], t.radius[b]);
+        if (!(cycle < opt.cycle_radii * r)) continue;
+        double inf = std::numeric_limits<double>::infinity(), lu = inf, lv = inf;
+        std::vector<int> pu, pv;
+        int tu = -1, tv = -1;
+        if (t.num_children(a) == 0) tu = chain_top(t, a, lu, &pu);
+        if (t.num_children(b) == 0) tv = chain_top(t, b, lv, &pv);
+        if (tu < 0 && tv < 0) continue;
+        const std::vector<int>& drop = lu <= lv ? pu : pv;
+        int top = lu <= lv ? tu : tv;
+        t.drop_chain(drop, top);
+      }
   }
   t.points = &stats.points;
   prune_twigs(t, opt.prune_radii, opt.prune_reach_radii, opt.prune_protrude_radii,
