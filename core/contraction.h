@@ -19,7 +19,7 @@ struct ContractionOptions {
   int max_iterations = 20;
   double stop_area_ratio = 1e-4;    // stop once total area / initial area is below this
   double stop_volume_ratio = 1e-3;  // or |volume| / initial |volume| below this
-  // The Laplacian of each iteration (README "Stability and resolution independence"):
+  // The Laplacian of each iteration (docs/extraction.md, "Stability and resolution independence"):
   // cotangent: recomputed on the contracting mesh (Au 2008); its slivers make the solve ill
   //   conditioned (a 1e-5 diagonal jitter of man's proxy moves the result by 0.043);
   // fixed: the input's cotangent Laplacian for every iteration: well conditioned (1.1e-5)
