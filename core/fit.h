@@ -133,8 +133,10 @@ struct FitOptions {
   // least twig_tip_persistence within twig_tip_reach is dropped, but the last branch of its
   // junction: a twig surgery left on a broad part (a rump, the side of a head) that comes
   // and goes with the sampling. The tips are the fine tips when given (they keep thin ends
-  // that the remeshed proxy flattens), else those of V. Measured on the input meshes:
-  // camel's rump twig has none of 0.02; the elephant's feet 0.054, cow's ears 0.044-0.059.
+  // that the remeshed proxy flattens), else those of V. A tip counts only for the leaves
+  // nearest to it (a horn's tip does not keep a twig beside the horn). Measured on the
+  // input meshes: camel's rump twig has no tip of 0.02; the elephant's feet 0.054, cow's
+  // ears 0.044-0.059.
   double twig_length = 0.0;
   double twig_tip_persistence = 0.045;
   double twig_tip_reach = 0.09;

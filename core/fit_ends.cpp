@@ -236,7 +236,7 @@ const FusedLeaf* find_fused(const std::vector<FusedLeaf>& fused, int joint) {
 
 // twig_length: end branches shorter than that with no tip of twig_tip_persistence within
 // twig_tip_reach of their leaf are flagged gone, but the last end branch of a junction and
-// the fused leaves'.
+// the fused leaves'. A tip counts only for the leaves nearest to it: one end keeps one twig.
 void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOptions& opt,
                 const std::vector<FineTip>& fine_tips, const std::vector<FusedLeaf>& fused) {
   if (!(opt.twig_length > 0)) return;
@@ -250,9 +250,16 @@ void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOpti
       tips.push_back(S.V.row(t.vertex).transpose());
   }
   std::vector<int> nchild = child_counts(k);
+  auto is_leaf = [&](int j) { return nchild[j] == 0 && !k.gone[j] && k.parent[j] >= 0; };
+  // Per tip: the distance to its nearest leaf (a horn's tip within reach of an ear's twig
+  // still stands for the horn).
+  std::vector<double> nearest_leaf(tips.size(), std::numeric_limits<double>::infinity());
+  for (size_t t = 0; t < tips.size(); ++t)
+    for (int j = 1; j < int(k.pos.size()); ++j)
+      if (is_leaf(j)) nearest_leaf[t] = std::min(nearest_leaf[t], (tips[t] - k.pos[j]).norm());
   std::vector<int> drop;
   for (int leaf = 1; leaf < int(k.pos.size()); ++leaf) {
-    if (nchild[leaf] != 0 || k.gone[leaf] || k.parent[leaf] < 0) continue;
+    if (!is_leaf(leaf)) continue;
     if (find_fused(fused, leaf)) continue;  // its tip is grown into a limb: no geodesic tip
     std::vector<int> branch = {leaf};       // the leaf up to its junction (or the root), exclusive
     int top = k.parent[leaf];
@@ -261,8 +268,10 @@ void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOpti
     for (int j : branch) length += (k.pos[j] - k.pos[k.parent[j]]).norm();
     if (nchild[top] < 2 || length >= opt.twig_length * S.diag) continue;
     bool tipped = false;
-    for (const Eigen::Vector3d& t : tips)
-      tipped = tipped || (t - k.pos[leaf]).norm() <= opt.twig_tip_reach * S.diag;
+    for (size_t t = 0; t < tips.size(); ++t) {
+      const double d = (tips[t] - k.pos[leaf]).norm();
+      tipped = tipped || (d <= opt.twig_tip_reach * S.diag && d <= nearest_leaf[t]);
+    }
     if (tipped) continue;
     drop.insert(drop.end(), branch.begin(), branch.end());
     --nchild[top];

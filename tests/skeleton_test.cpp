@@ -634,6 +634,28 @@ TEST(Skeleton, TiplessTwigsAreDropped) {
             leaves(rig_mesh(quality::subdivided(bull, 1), o).skeleton).size());
 }
 
+// A tip keeps only the twigs whose leaf is nearest to it. After one Loop subdivision cow's
+// head got a 0.017-long twig on its -z side, 0.085 from the -z horn's tip (within the twig
+// rule's reach of 0.09) but 0.050 from that horn's own leaf, so that tip kept both (10
+// leaves; 9 now). Each side of the head has one leaf at its horn, as read and after.
+TEST(Skeleton, TipKeepsOnlyItsNearestTwig) {
+  RigOptions o;
+  o.compute_weights = false;
+  const Mesh cow = load("cow.off");
+  const Eigen::RowVector3d centre = 0.5 * (cow.V.colwise().minCoeff() + cow.V.colwise().maxCoeff());
+  const double diag = diagonal(cow.V);
+  for (int sub : {0, 1}) {
+    SCOPED_TRACE(sub);
+    const Skeleton s = rig_mesh(sub ? quality::subdivided(cow, 1) : cow, o).skeleton;
+    int head_minus_z = 0;  // leaves on the head's -z side (the head is at +x, up at +y)
+    for (int l : leaves(s)) {
+      const Eigen::Vector3d p = (s.joints[l].position - centre.transpose()) / diag;
+      if (p.x() > 0.2 && p.y() > 0.15 && p.z() < -0.02) ++head_minus_z;
+    }
+    EXPECT_EQ(head_minus_z, 1);
+  }
+}
+
 // FitOptions::medial_reach (stable mode): under a 1e-4 jitter homer's pelvis junction, not
 // inside by the margin, went to the middle of the chord from the crotch, 0.15 diagonals up
 // the belly (all joints 0.105 apart); it now steps in, and all joints stay within 0.04
