@@ -132,8 +132,9 @@ void prune_twigs(Tree& t, double prune_radii, double reach_radii, double protrud
       if (ratio >= prune_radii || ratio >= best_ratio || length >= keep_length) continue;
       std::vector<int> path;
       chain_top(t, leaf, length, &path);
-      double far = reach(t, path, t.pos[top]) / std::max(t.radius[top], 1e-300);
-      if (far >= reach_radii) continue;
+      const double reached = reach(t, path, t.pos[top]);
+      if (reached / std::max(t.radius[top], 1e-300) >= reach_radii) continue;
+      if (reached >= keep_length) continue;  // a limb that contraction retracted
       if (protrudes(t, top, leaf, path, protrude_radii)) continue;
       best_ratio = ratio; best_leaf = leaf; best_top = top;
     }

@@ -29,9 +29,11 @@ struct JointTreeOptions {
   // ...or unless, along the twig, its region sticks out of the region of that node by at
   // least this many of the twig's own radii (a head above a broad shoulder node).
   double prune_protrude_radii = 1.5;
-  // ...or unless it is at least this long (in the units of the curve: the pipeline's unit
-  // bounding-box diagonal): a twig that long is a limb, however broad the node it hangs
-  // from (a thumb beside a fist whose curve skeleton has a handful of nodes).
+  // ...or unless it, or its mesh region's reach from that node, is at least this long (in
+  // the units of the curve: the pipeline's unit bounding-box diagonal): a twig that long is
+  // a limb, however broad the node it hangs from (a thumb beside a fist whose curve
+  // skeleton has a handful of nodes; the fist's knuckles, whose twig contraction may stop
+  // short).
   double prune_keep_length = 0.15;
   // A cycle shorter than this many local radii (the larger at its cut) is a loop inside a
   // limb, not a handle: of the two chains its cut leaves, the shorter is dropped.

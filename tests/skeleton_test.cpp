@@ -634,6 +634,26 @@ TEST(Skeleton, TiplessTwigsAreDropped) {
             leaves(rig_mesh(quality::subdivided(bull, 1), o).skeleton).size());
 }
 
+// JointTreeOptions::prune_keep_length on a twig's region (JointTree.ShortTwigWhoseRegion-
+// ReachesFarIsALimb): under a 1e-4 jitter contraction stopped the fist's knuckle twig short
+// (0.095 long, under 1.2 palm radii) and it was pruned: 2 leaves, the root 0.13 off and the
+// leaves 0.279. Now 3 leaves, the root 0.038 off and the leaves 0.056.
+TEST(Skeleton, FistKeepsItsKnucklesUnderJitter) {
+  RigOptions o;
+  o.compute_weights = false;
+  const Mesh m = load("hand.off");
+  Mesh jittered = m;
+  quality::jitter(jittered.V, 1e-4 * diagonal(m.V));
+  jittered.input_V = jittered.V;
+  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(jittered, o).skeleton;
+  std::vector<int> la = leaves(a), lb = leaves(b);
+  ASSERT_EQ(la.size(), 3u);
+  EXPECT_EQ(lb.size(), 3u);
+  EXPECT_LT((a.joints[0].position - b.joints[0].position).norm(), 0.06 * diagonal(m.V));
+  EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+            0.07 * diagonal(m.V));
+}
+
 // A tip keeps only the twigs whose leaf is nearest to it. After one Loop subdivision cow's
 // head got a 0.017-long twig on its -z side, 0.085 from the -z horn's tip (within the twig
 // rule's reach of 0.09) but 0.050 from that horn's own leaf, so that tip kept both (10
@@ -687,7 +707,8 @@ TEST(Skeleton, FemurHasALeafAtEachEnd) {
   m.V.col(2).minCoeff(&bottom);
   for (Eigen::Index v : {top, bottom}) {
     double best = 1e300;
-    for (int l : leaves(s)) best = std::min(best, (s.joints[l].position - m.V.row(v).transpose()).norm());
+    for (int l : leaves(s))
+      best = std::min(best, (s.joints[l].position - m.V.row(v).transpose()).norm());
     EXPECT_LT(best, 0.12 * diagonal(m.V)) << "vertex " << v;
   }
 }
@@ -839,6 +860,41 @@ TEST(JointTree, FusedAppendageStaysOneChain) {
   const Skeleton off = build_joint_tree(curve, stats, opt, nullptr, &fused);
   EXPECT_EQ(leaf_at_tip(off), -1);
   EXPECT_TRUE(fused.empty());
+}
+
+// A fist: a palm node (radius 0.2, the root), a wrist chain and a thumb twig 0.19 long, and a
+// knuckle twig only 0.09 long (0.45 of the palm's radius), as contraction may leave it. Its
+// mesh region reaches 0.18 from the palm node, within the palm's own region (so it is no
+// protrusion) and under 1.8 palm radii, but at least prune_keep_length (0.15): a limb, kept.
+// Under a 1e-4 jitter the fist's knuckle twig was 0.095 long and was pruned (3 -> 2 leaves,
+// the root 0.13 off). With its region reaching 0.12 it is pruned.
+TEST(JointTree, ShortTwigWhoseRegionReachesFarIsALimb) {
+  const std::vector<Eigen::Vector3d> p = {
+      {-0.3, 0, 0}, {-0.15, 0, 0}, {0, 0, 0},      // wrist, palm
+      {0, -0.1, 0}, {0, -0.19, 0}, {0.09, 0, 0}};  // thumb, knuckles
+  const std::vector<double> r = {0.05, 0.1, 0.2, 0.05, 0.03, 0.05};
+  std::vector<double> area = r;
+  area[2] *= 10;  // the root: the palm
+  const std::vector<std::pair<int, int>> e = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {2, 5}};
+  auto knuckle_leaf = [&](double region_reach) {
+    SyntheticCurve c = synthetic_curve(p, r, area, e);
+    for (int i = 0; i < 6; ++i) c.stats.points[i] = {p[i]};
+    for (int a = 0; a < 3; ++a)
+      for (double sgn : {-0.2, 0.2}) {
+        Eigen::Vector3d q = Eigen::Vector3d::Zero();
+        q[a] = sgn;
+        c.stats.points[2].push_back(q);  // the palm's region: 0.2 every way
+      }
+    c.stats.points[5].push_back({region_reach, 0, 0});
+    c.stats.points[5].push_back({0.8 * region_reach, 0.05, 0});
+    const Skeleton s = build_joint_tree(c.curve, c.stats, JointTreeOptions{});
+    expect_tree(s);
+    for (int l : leaves(s))
+      if ((s.joints[l].position - p[5]).norm() < 1e-9) return true;
+    return false;
+  };
+  EXPECT_TRUE(knuckle_leaf(0.18));
+  EXPECT_FALSE(knuckle_leaf(0.12));
 }
 
 // A root (radius 0.1) with two limbs, a hip branch point 0.07 behind it (within the 0.8
