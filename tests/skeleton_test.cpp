@@ -75,6 +75,14 @@ SyntheticCurve synthetic_curve(const std::vector<Eigen::Vector3d>& p, const std:
   return c;
 }
 
+// The mesh with its vertices jittered by `diagonals` of its bounding-box diagonal
+// (quality::jitter: the same offsets every run).
+Mesh jittered(const Mesh& m, double diagonals) {
+  Mesh j = m;
+  quality::jitter(j.V, diagonals * diagonal(m.V));
+  return j;
+}
+
 // Rig results are cached per mesh: several tests look at the same skeleton.
 const RigResult& rig_of(const std::string& name) {
   static std::map<std::string, RigResult> cache;
@@ -467,8 +475,7 @@ TEST(Skeleton, JunctionSaddlesCountAboutAsNearLeaves) {
   RigOptions o;
   o.compute_weights = false;
   const Mesh m = load("camel.off");
-  Mesh j = m;
-  quality::jitter(j.V, 1e-5 * diagonal(m.V));
+  const Mesh j = jittered(m, 1e-5);
   auto moved = [&](const RigOptions& opt) {
     const Skeleton a = rig_mesh(m, opt).skeleton, b = rig_mesh(j, opt).skeleton;
     return quality::hausdorff(quality::positions(a), quality::positions(b)) / diagonal(m.V);
@@ -642,10 +649,7 @@ TEST(Skeleton, FistKeepsItsKnucklesUnderJitter) {
   RigOptions o;
   o.compute_weights = false;
   const Mesh m = load("hand.off");
-  Mesh jittered = m;
-  quality::jitter(jittered.V, 1e-4 * diagonal(m.V));
-  jittered.input_V = jittered.V;
-  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(jittered, o).skeleton;
+  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(jittered(m, 1e-4), o).skeleton;
   std::vector<int> la = leaves(a), lb = leaves(b);
   ASSERT_EQ(la.size(), 3u);
   EXPECT_EQ(lb.size(), 3u);
@@ -685,9 +689,7 @@ TEST(Skeleton, StableExtractionJunctionStaysUnderJitter) {
   o.compute_weights = false;
   set_extraction(o, "stable");
   const Mesh m = load("homer.off");
-  Mesh j = m;
-  quality::jitter(j.V, 1e-4 * diagonal(m.V));
-  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(j, o).skeleton;
+  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(jittered(m, 1e-4), o).skeleton;
   EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.04 * diagonal(m.V));
 }
 
