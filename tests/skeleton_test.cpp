@@ -649,7 +649,8 @@ TEST(Skeleton, FistKeepsItsKnucklesUnderJitter) {
   RigOptions o;
   o.compute_weights = false;
   const Mesh m = load("hand.off");
-  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(jittered(m, 1e-4), o).skeleton;
+  const Skeleton& a = rig_of("hand.off").skeleton;  // as read, cached
+  const Skeleton b = rig_mesh(jittered(m, 1e-4), o).skeleton;
   std::vector<int> la = leaves(a), lb = leaves(b);
   ASSERT_EQ(la.size(), 3u);
   EXPECT_EQ(lb.size(), 3u);
@@ -687,9 +688,10 @@ TEST(Skeleton, TipKeepsOnlyItsNearestTwig) {
 TEST(Skeleton, StableExtractionJunctionStaysUnderJitter) {
   RigOptions o;
   o.compute_weights = false;
-  set_extraction(o, "stable");
+  set_extraction(o, "stable");  // the default: as rig_of's
   const Mesh m = load("homer.off");
-  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(jittered(m, 1e-4), o).skeleton;
+  const Skeleton& a = rig_of("homer.off").skeleton;  // as read, cached
+  const Skeleton b = rig_mesh(jittered(m, 1e-4), o).skeleton;
   EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.04 * diagonal(m.V));
 }
 
