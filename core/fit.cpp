@@ -227,6 +227,14 @@ void validate(const FitOptions& o) {
     bad("twig_tip_persistence must be in 0.001..1");
   if (!(o.twig_tip_reach >= 0.001 && o.twig_tip_reach <= 1))
     bad("twig_tip_reach must be in 0.001..1");
+  if (!(o.flat_cut_span == 0 || (o.flat_cut_span >= 0.1 && o.flat_cut_span <= 10)))
+    bad("flat_cut_span must be 0 (off) or in 0.1..10");
+  if (!(o.flat_cut_normal_dot >= 0.5 && o.flat_cut_normal_dot <= 0.999))
+    bad("flat_cut_normal_dot must be in 0.5..0.999");
+  if (!(o.flat_cut_rms >= 0.001 && o.flat_cut_rms <= 0.5))
+    bad("flat_cut_rms must be in 0.001..0.5");
+  if (!(o.flat_cut_min_radius >= 0 && o.flat_cut_min_radius <= 1))
+    bad("flat_cut_min_radius must be in 0..1");
 }
 
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,

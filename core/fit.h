@@ -23,6 +23,21 @@ struct FitOptions {
   // The end branch's region is extended by the mesh beyond the leaf (along its bone) within
   // this many local radii of the bone's line, connected to the leaf's region.
   double beyond_radii = 2.0;
+  // 0: off. Else a leaf whose end is a flat cut (a hand cut off at the wrist) moves towards
+  // the cut's area centroid instead of its cap's: on a cut at a slant to the branch the cap
+  // is a crescent at the far rim, which moves with the sampling. The cut is the patch of the
+  // end branch's region grown from the cap vertex whose normal faces most along the branch
+  // (within 45 degrees), over vertices whose normals have a dot product of at least
+  // flat_cut_normal_dot with that vertex's. It counts when its area-weighted RMS distance
+  // from its plane is at most flat_cut_rms of its radius (sqrt(area / pi)) and that radius
+  // is at least flat_cut_span local radii and flat_cut_min_radius diagonals. Measured on
+  // the proxies: the fist's wrist cut has RMS 0.018-0.021 and span 0.65-1.01; rounded
+  // ends 0.045 and more; the flat spots of cactus's base and the femur's end span 0.37-0.49;
+  // smaller flat spots (hooves, radius 0.02-0.026) come and go with the sampling.
+  double flat_cut_span = 0.0;
+  double flat_cut_normal_dot = 0.9;
+  double flat_cut_rms = 0.035;
+  double flat_cut_min_radius = 0.035;
   // Moved and added joints keep this margin (in bounding-box diagonals) inside the mesh:
   // the checks run on the decimated proxy, the margin covers its distance to the input.
   double margin = 0.005;
@@ -154,7 +169,8 @@ struct FitOptions {
 // min_bone 0.0001..0.05, medial_reach 0 or 0.01..1, tip_plateau 0 or 0.001..0.1,
 // inner_end_gap 0..1, inner_section_reach 0 or 0.01..1, twig_length 0 or 0.01..1,
 // twig_tip_persistence 0.001..1, twig_tip_reach 0.001..1, chain_cut_radii 0 or 1..100 (with
-// chain_fast_marching), junction_leaf_tie 0..0.5.
+// chain_fast_marching), junction_leaf_tie 0..0.5, flat_cut_span 0 or 0.1..10,
+// flat_cut_normal_dot 0.5..0.999, flat_cut_rms 0.001..0.5, flat_cut_min_radius 0..1.
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

@@ -53,6 +53,50 @@ bool passes_within(const Work& k, const std::vector<int>& nchild, int leaf,
   return false;
 }
 
+// The flat cut at an end (FitOptions::flat_cut_span): the patch of `verts` (the end
+// branch's region) grown from the vertex of `cap` whose normal faces most along `axis`.
+// Whether it is a cut; its area centroid in `centroid`.
+bool flat_cut(const Surface& S, const std::vector<int>& verts, const std::vector<int>& cap,
+              const Eigen::Vector3d& axis, double radius, const FitOptions& opt,
+              Eigen::Vector3d& centroid) {
+  int seed = -1;
+  double facing = std::cos(M_PI / 4);  // at most 45 degrees off the branch
+  for (int v : cap) {
+    const double d = S.N.row(v).dot(axis);
+    if (d > facing) facing = d, seed = v;
+  }
+  if (seed < 0) return false;
+  const Eigen::Vector3d n0 = S.N.row(seed).transpose();
+  std::vector<char> allowed(S.V.rows(), 0);
+  for (int v : verts) allowed[v] = 1;
+  std::vector<int> patch = {seed};
+  allowed[seed] = 0;
+  for (size_t i = 0; i < patch.size(); ++i)
+    for (int u : S.nb[patch[i]])
+      if (allowed[u] && S.N.row(u).dot(n0) >= opt.flat_cut_normal_dot) {
+        allowed[u] = 0;
+        patch.push_back(u);
+      }
+  double area = 0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+  for (int v : patch) {
+    area += S.va[v];
+    c += S.va[v] * S.V.row(v).transpose();
+    n += S.va[v] * S.N.row(v).transpose();
+  }
+  if (!(area > 0) || !(n.norm() > 0)) return false;
+  c /= area;
+  n.normalize();
+  double sq = 0;  // area-weighted squared distances from the patch's plane
+  for (int v : patch) sq += S.va[v] * std::pow((S.V.row(v).transpose() - c).dot(n), 2);
+  const double r = std::sqrt(area / M_PI);
+  if (!(std::sqrt(sq / area) <= opt.flat_cut_rms * r && r >= opt.flat_cut_span * radius &&
+        r >= opt.flat_cut_min_radius * S.diag))
+    return false;
+  centroid = c;
+  return true;
+}
+
 }  // namespace
 
 void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::VectorXi& vertex_joint,
@@ -114,15 +158,21 @@ void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::Vector
     const double cap = std::min(opt.cap_radii * radius, 0.5 * far);
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     double ca = 0;
+    std::vector<int> capped;
     for (int v : verts) {
       Eigen::Vector3d p = S.V.row(v).transpose();
       if ((p - base).norm() >= far - cap) {
         c += S.va[v] * p;
         ca += S.va[v];
+        capped.push_back(v);
       }
     }
     if (!(ca > 0)) continue;
     c /= ca;
+    Eigen::Vector3d cut;
+    if (opt.flat_cut_span > 0 &&
+        flat_cut(S, verts, capped, (c - base).normalized(), radius, opt, cut))
+      c = cut;
     // Only outwards, unless the leaf is not (safely) inside: then to the cap centroid.
     if ((c - base).norm() <= (from - base).norm() && deep_inside(w, from, S.margin())) continue;
     const double f = inside_stretch(S, w, from, c);

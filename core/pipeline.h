@@ -20,8 +20,8 @@ namespace meshrig {
 // (junction_saddle_width 0.01, over a branch's leaves within 4% of its nearest:
 // junction_leaf_tie 0.04), inner branches resampled from their upper junction (inner_resample)
 // at their cross-sections' centroids (inner_section_reach 0.1), tips at the centres of their tops
-// (tip_plateau 0.01), tipless twigs dropped (twig_length 0.16), split_reach 0.5, min_bone
-// 0.015 and medial_reach 0.05.
+// (tip_plateau 0.01), tipless twigs dropped (twig_length 0.16), leaves at flat cuts' centroids
+// (flat_cut_span 0.5), split_reach 0.5, min_bone 0.015 and medial_reach 0.05.
 // FitOptions' own defaults are the qem extraction's.
 // The fields that differ between the extractions, set for one: the stable values above, or
 // FitOptions' defaults (qem). The rest of `f` (a caller's own settings) stays.
@@ -41,6 +41,7 @@ inline void set_fit_mode(FitOptions& f, bool stable) {
   f.medial_reach = stable ? 0.05 : qem.medial_reach;
   f.inner_section_reach = stable ? 0.1 : qem.inner_section_reach;
   f.twig_length = stable ? 0.16 : qem.twig_length;
+  f.flat_cut_span = stable ? 0.5 : qem.flat_cut_span;
 }
 
 inline FitOptions stable_fit() {
