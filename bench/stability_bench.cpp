@@ -4,8 +4,9 @@
 // shared/meshes) it rigs the mesh as read, then (a) the mesh with every coordinate moved by a
 // deterministic pseudo-random offset in [-A/2, A/2] diagonals, for A = 1e-6 .. 1e-3, and (b) the
 // mesh after one Loop subdivision (issue 3's bound: 0.03), and prints each variant's joint and leaf
-// counts and the Hausdorff distances (in diagonals) of its leaves and of all its joints to those of
-// the mesh as read.
+// counts, the Hausdorff distances (in diagonals) of its leaves and of all its joints to those of
+// the mesh as read, and how far its root moved (the Hausdorff distances do not see a root that
+// jumps to another junction: the bones then point the other way).
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -30,8 +31,9 @@ void row(const char* mesh, const char* variant, const Skeleton& ref, const Skele
   double leaf_h =
       quality::hausdorff(quality::positions(ref, &la), quality::positions(s, &lb)) / diag;
   double joint_h = quality::hausdorff(quality::positions(ref), quality::positions(s)) / diag;
-  std::printf("| %s | %s | %zu | %zu | %.3f | %.3f |\n", mesh, variant, s.joints.size(), lb.size(),
-              leaf_h, joint_h);
+  double root_d = (ref.joints[0].position - s.joints[0].position).norm() / diag;
+  std::printf("| %s | %s | %zu | %zu | %.3f | %.3f | %.3f |\n", mesh, variant, s.joints.size(),
+              lb.size(), leaf_h, joint_h, root_d);
 }
 
 }  // namespace
@@ -75,8 +77,9 @@ int main(int argc, char** argv) {
     for (const char* n : {"hand.off", "man.off", "homer.off", "elephant.off", "camel.off"})
       paths.push_back(std::string(MESHRIG_SHARED_DIR) + "/meshes/" + n);
   std::printf(
-      "| mesh | variant | joints | leaves | leaf distance | joint distance |\n| --- | --- | --- | "
-      "--- | --- | --- |\n");
+      "| mesh | variant | joints | leaves | leaf distance | joint distance | root distance |\n| "
+      "--- "
+      "| --- | --- | --- | --- | --- | --- |\n");
   try {
     for (const std::string& path : paths) {
       const std::string name = path.substr(path.find_last_of('/') + 1);

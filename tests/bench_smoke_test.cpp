@@ -64,8 +64,9 @@ TEST(BenchSmoke, SuiteOnElephantWritesTableJsonAndPlot) {
   EXPECT_GT(base["output_bytes"]["glb"].get<long>(), 2775 * 12);
 }
 
-// The stability benchmark on the hand: the mesh as read is at distance 0 from itself, and
-// every variant (four jitters, one subdivision) gets a row with a finite distance.
+// The stability benchmark on the hand: the mesh as read is at distance 0 from itself (leaves,
+// joints and root), and every variant (four jitters, one subdivision) gets a row with finite
+// distances.
 TEST(BenchSmoke, StabilityOnHandPrintsEveryVariant) {
   const fs::path bin = bench_bin("stability_bench");
   if (!fs::exists(bin)) GTEST_SKIP() << "stability_bench not built (MESHRIG_BUILD_BENCH=OFF)";
@@ -75,7 +76,7 @@ TEST(BenchSmoke, StabilityOnHandPrintsEveryVariant) {
   const size_t as_read = r.out.find("| hand.off | as read |");
   ASSERT_NE(as_read, std::string::npos) << r.out;
   const std::string line = r.out.substr(as_read, r.out.find('\n', as_read) - as_read);
-  EXPECT_NE(line.find("| 0.000 | 0.000 |"), std::string::npos) << line;
+  EXPECT_NE(line.find("| 0.000 | 0.000 | 0.000 |"), std::string::npos) << line;
   int rows = 0;
   for (size_t at = r.out.find("| hand.off |"); at != std::string::npos;
        at = r.out.find("| hand.off |", at + 1))
