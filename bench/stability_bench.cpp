@@ -77,9 +77,8 @@ int main(int argc, char** argv) {
     for (const char* n : {"hand.off", "man.off", "homer.off", "elephant.off", "camel.off"})
       paths.push_back(std::string(MESHRIG_SHARED_DIR) + "/meshes/" + n);
   std::printf(
-      "| mesh | variant | joints | leaves | leaf distance | joint distance | root distance |\n| "
-      "--- "
-      "| --- | --- | --- | --- | --- | --- |\n");
+      "| mesh | variant | joints | leaves | leaf distance | joint distance | root distance |\n"
+      "| --- | --- | --- | --- | --- | --- | --- |\n");
   try {
     for (const std::string& path : paths) {
       const std::string name = path.substr(path.find_last_of('/') + 1);

@@ -53,10 +53,10 @@ bool passes_within(const Work& k, const std::vector<int>& nchild, int leaf,
   return false;
 }
 
-// The flat cut at an end (FitOptions::flat_cut_span): the patch of `verts` (the end
-// branch's region) grown from the vertex of `cap` whose normal faces most along `axis`.
-// Whether it is a cut; its area centroid in `centroid`.
-bool flat_cut(const Surface& S, const std::vector<int>& verts, const std::vector<int>& cap,
+// The flat cut at an end (FitOptions::flat_cut_span): the patch of the end branch's region
+// (`region`: per vertex, whether it belongs) grown from the vertex of `cap` whose normal
+// faces most along `axis`. Whether it is a cut; its area centroid in `centroid`.
+bool flat_cut(const Surface& S, const std::vector<char>& region, const std::vector<int>& cap,
               const Eigen::Vector3d& axis, double radius, const FitOptions& opt,
               Eigen::Vector3d& centroid) {
   int seed = -1;
@@ -67,8 +67,7 @@ bool flat_cut(const Surface& S, const std::vector<int>& verts, const std::vector
   }
   if (seed < 0) return false;
   const Eigen::Vector3d n0 = S.N.row(seed).transpose();
-  std::vector<char> allowed(S.V.rows(), 0);
-  for (int v : verts) allowed[v] = 1;
+  std::vector<char> allowed = region;
   std::vector<int> patch = {seed};
   allowed[seed] = 0;
   for (size_t i = 0; i < patch.size(); ++i)
@@ -171,7 +170,7 @@ void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::Vector
     c /= ca;
     Eigen::Vector3d cut;
     if (opt.flat_cut_span > 0 &&
-        flat_cut(S, verts, capped, (c - base).normalized(), radius, opt, cut))
+        flat_cut(S, taken, capped, (c - base).normalized(), radius, opt, cut))
       c = cut;
     // Only outwards, unless the leaf is not (safely) inside: then to the cap centroid.
     if ((c - base).norm() <= (from - base).norm() && deep_inside(w, from, S.margin())) continue;
