@@ -6,13 +6,15 @@
 #include <numeric>
 
 #include "core/edge_graph.h"
+#include "core/error.h"
+#include "core/fast_marching.h"
 #include "core/union_find.h"
 
 namespace meshrig {
 
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                        const GeodesicTipsOptions& opt) {
-  return geodesic_tips(V, edge_graph(V, F), opt);
+  return geodesic_tips(V, edge_graph(V, F), opt, &F);
 }
 
 namespace {
@@ -40,10 +42,14 @@ int plateau_centre(const Eigen::MatrixXd& V, const EdgeGraph& graph, const std::
 }  // namespace
 
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph& graph,
-                                       const GeodesicTipsOptions& opt) {
+                                       const GeodesicTipsOptions& opt, const Eigen::MatrixXi* F) {
   const int n = int(V.rows());
   std::vector<GeodesicTip> tips;
   if (n == 0) return tips;
+  if (opt.fast_marching && !F)
+    throw Error(ErrorCode::internal, "geodesic_tips: fast_marching needs the faces");
+  std::vector<std::vector<int>> faces;  // per vertex, for fast marching
+  if (opt.fast_marching) faces = vertex_faces(*F, n);
   // AGD over farthest-point sources, starting from the vertex farthest from the centroid.
   const Eigen::RowVector3d centroid = V.colwise().mean();
   int src = 0;
@@ -52,7 +58,8 @@ std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph
   const int k = std::max(opt.sources, 1);
   std::vector<double> agd(n, 0.0), nearest(n, std::numeric_limits<double>::infinity());
   for (int s = 0; s < k; ++s) {
-    const std::vector<double> d = shortest_paths(graph, src);
+    const std::vector<double> d =
+        opt.fast_marching ? fast_marching(V, *F, faces, src) : shortest_paths(graph, src);
     for (int v = 0; v < n; ++v) {
       if (std::isfinite(d[v])) agd[v] += d[v] / k;
       nearest[v] = std::min(nearest[v], d[v]);

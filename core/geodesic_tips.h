@@ -18,6 +18,10 @@ struct GeodesicTipsOptions {
   // joined to it through vertices whose AGD is within min(plateau, persistence) of its own.
   // On a broad, flat end the maximum itself wanders with the sampling; that mean does not.
   double plateau = 0.0;
+  // AGD from fast-marching distances (core/fast_marching) instead of Dijkstra along the
+  // edges, whose paths run long by an amount that depends on the sampling: cow's mirrored
+  // ears get 0.056 and 0.048 as read. Needs the faces (the (V, F) overload).
+  bool fast_marching = false;
 };
 
 struct GeodesicTip {
@@ -26,11 +30,14 @@ struct GeodesicTip {
   int centre;          // the vertex nearest the mean of its top (plateau); vertex when off
 };
 
-// Over the edge graph of (V, F); the tips in order of decreasing persistence (then vertex).
+// Over (V, F), along its edges or marched (options.fast_marching); the tips in order of
+// decreasing persistence (then vertex).
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                        const GeodesicTipsOptions& options = {});
-// The same over a caller's edge_graph(V, F).
+// The same over a caller's edge_graph(V, F); F (required with options.fast_marching, else
+// unused) its faces.
 std::vector<GeodesicTip> geodesic_tips(const Eigen::MatrixXd& V, const EdgeGraph& graph,
-                                       const GeodesicTipsOptions& options = {});
+                                       const GeodesicTipsOptions& options = {},
+                                       const Eigen::MatrixXi* F = nullptr);
 
 }  // namespace meshrig

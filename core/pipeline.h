@@ -76,8 +76,8 @@ struct RigOptions {
   // The fit of the joint tree to the mesh (core/fit.h); its max_joints is max_joints above.
   FitOptions fit = stable_fit();
   // With remesh_proxy: geodesic tips are also found on the QEM decimation the proxy was
-  // remeshed from, and those the proxy lacks are passed to the fit (fit_to_mesh's
-  // fine_tips): the remeshing flattens thin tails (camel's).
+  // remeshed from (by fast marching), and those the proxy lacks are passed to the fit
+  // (fit_to_mesh's fine_tips): the remeshing flattens thin tails (camel's).
   bool fine_tips = true;
 };
 

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/edge_graph.h"
+#include "core/error.h"
 #include "core/geodesic_tips.h"
 #include "core/subdivide.h"
 #include "tests/mesh_util.h"
@@ -146,4 +147,64 @@ TEST(GeodesicTips, PlateauCentreStaysOnAFlatTop) {
   off_centre /= samplings;
   EXPECT_GT(off_max, 0.15);
   EXPECT_LT(off_centre, 0.6 * off_max);
+}
+
+// GeodesicTipsOptions::fast_marching, on cow (unit diagonal) as read and after one Loop
+// subdivision. By edge paths its ears' tips persist 0.043-0.056 and its +z horn's
+// 0.051-0.058, so no threshold keeps the horns and not the ears at both samplings (the
+// fit's twig rule takes 0.045). Marched: horns 0.055-0.062, ears 0.038-0.041.
+TEST(GeodesicTips, MarchedPersistenceTellsCowsHornsFromItsEars) {
+  Eigen::MatrixXd V0, V;
+  Eigen::MatrixXi F0, F;
+  test::read_off_triangles("cow.off", V0, F0);
+  V0 /= (V0.colwise().maxCoeff() - V0.colwise().minCoeff()).norm();
+  const Eigen::RowVector3d centre = 0.5 * (V0.colwise().maxCoeff() + V0.colwise().minCoeff());
+  // Where the ends are (the head is at +x, up at +y), from the centre.
+  const Eigen::Vector3d horn(0.337, 0.251, 0.062), ear(0.264, 0.217, 0.110);
+  // Over both samplings: the horns' lowest and the ears' highest persistence.
+  double edge_horn = 1, edge_ear = 0, marched_horn = 1, marched_ear = 0;
+  for (int levels : {0, 1}) {
+    SCOPED_TRACE(levels);
+    loop_subdivide(V0, F0, SubdivideOptions{levels}, V, F);
+    // Per end (+z horn, -z horn, +z ear, -z ear): the persistence of the tip nearest it.
+    auto persistence = [&](bool marched) {
+      GeodesicTipsOptions o;
+      o.min_persistence = 0.02;
+      o.fast_marching = marched;
+      const std::vector<GeodesicTip> tips = geodesic_tips(V, F, o);
+      std::vector<double> p;
+      for (Eigen::Vector3d end : {horn, ear})
+        for (double side : {1.0, -1.0}) {
+          const Eigen::Vector3d at(end.x(), end.y(), side * end.z());
+          const GeodesicTip* best = nullptr;
+          auto off = [&](const GeodesicTip& t) {
+            return (V.row(t.vertex) - centre).transpose().operator-(at).norm();
+          };
+          for (const GeodesicTip& t : tips)
+            if (!best || off(t) < off(*best)) best = &t;
+          EXPECT_LT(best ? off(*best) : 1.0, 0.01);
+          p.push_back(best ? best->persistence : 0.0);
+        }
+      return p;
+    };
+    const std::vector<double> edges = persistence(false), marched = persistence(true);
+    edge_horn = std::min({edge_horn, edges[0], edges[1]});
+    edge_ear = std::max({edge_ear, edges[2], edges[3]});
+    marched_horn = std::min({marched_horn, marched[0], marched[1]});
+    marched_ear = std::max({marched_ear, marched[2], marched[3]});
+  }
+  EXPECT_GT(edge_ear, edge_horn);  // measured 0.056 and 0.051
+  EXPECT_GE(marched_horn, 0.05);   // 0.055
+  EXPECT_LE(marched_ear, 0.042);   // 0.041
+}
+
+// fast_marching needs the faces.
+TEST(GeodesicTips, MarchingWithoutFacesIsRefused) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  test::octahedron(V, F);
+  GeodesicTipsOptions o;
+  o.fast_marching = true;
+  EXPECT_THROW(geodesic_tips(V, edge_graph(V, F), o), Error);
+  EXPECT_EQ(geodesic_tips(V, F, o).size(), geodesic_tips(V, edge_graph(V, F), o, &F).size());
 }

@@ -704,7 +704,7 @@ TEST(Skeleton, FistWristLeafAtTheCutsCentre) {
 // A tip keeps only the twigs whose leaf is nearest to it. After one Loop subdivision cow's
 // head got a 0.017-long twig on its -z side, 0.085 from the -z horn's tip (within the twig
 // rule's reach of 0.09) but 0.050 from that horn's own leaf, so that tip kept both (10
-// leaves; 9 now). Each side of the head has one leaf at its horn, as read and after.
+// leaves; 8 now). Each side of the head has one leaf at its horn, as read and after.
 TEST(Skeleton, TipKeepsOnlyItsNearestTwig) {
   RigOptions o;
   o.compute_weights = false;
@@ -721,6 +721,25 @@ TEST(Skeleton, TipKeepsOnlyItsNearestTwig) {
     }
     EXPECT_EQ(head_minus_z, 1);
   }
+}
+
+// The fine tips' persistence by fast marching (session 17): after one Loop subdivision cow's
+// +z ear had a twig (0.077 long) whose own tip persisted 0.051 by edge paths, over the twig
+// rule's 0.045, while as read the curve skeleton has no ear branch: 8 -> 9 leaves, 0.055
+// apart. Marched, the ears persist 0.038-0.041 and the horns 0.055-0.062 at both samplings:
+// 8 -> 8, measured 0.023 apart. (Cow still misses the resolution rule on its joints, 0.036:
+// the shoulder junction and the hind hock.)
+TEST(Skeleton, CowKeepsItsLeavesUnderSubdivision) {
+  RigOptions o;
+  o.compute_weights = false;
+  const Mesh cow = load("cow.off");
+  const Skeleton a = rig_mesh(cow, o).skeleton;
+  const Skeleton b = rig_mesh(quality::subdivided(cow, 1), o).skeleton;
+  std::vector<int> la = leaves(a), lb = leaves(b);
+  EXPECT_EQ(la.size(), 8u);
+  EXPECT_EQ(lb.size(), 8u);
+  EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+            0.03 * diagonal(cow.V));
 }
 
 // FitOptions::medial_reach (stable mode): under a 1e-4 jitter homer's pelvis junction, not
