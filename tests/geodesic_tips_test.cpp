@@ -178,7 +178,7 @@ TEST(GeodesicTips, MarchedPersistenceTellsCowsHornsFromItsEars) {
           const Eigen::Vector3d at(end.x(), end.y(), side * end.z());
           const GeodesicTip* best = nullptr;
           auto off = [&](const GeodesicTip& t) {
-            return (V.row(t.vertex) - centre).transpose().operator-(at).norm();
+            return (Eigen::Vector3d((V.row(t.vertex) - centre).transpose()) - at).norm();
           };
           for (const GeodesicTip& t : tips)
             if (!best || off(t) < off(*best)) best = &t;
