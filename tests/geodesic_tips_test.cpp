@@ -13,6 +13,7 @@
 #include "core/geodesic_tips.h"
 #include "core/subdivide.h"
 #include "tests/mesh_util.h"
+#include "tests/skeleton_quality.h"
 
 using namespace meshrig;
 
@@ -157,7 +158,7 @@ TEST(GeodesicTips, MarchedPersistenceTellsCowsHornsFromItsEars) {
   Eigen::MatrixXd V0, V;
   Eigen::MatrixXi F0, F;
   test::read_off_triangles("cow.off", V0, F0);
-  V0 /= (V0.colwise().maxCoeff() - V0.colwise().minCoeff()).norm();
+  V0 /= quality::diagonal(V0);
   const Eigen::RowVector3d centre = 0.5 * (V0.colwise().maxCoeff() + V0.colwise().minCoeff());
   // Where the ends are (the head is at +x, up at +y), from the centre.
   const Eigen::Vector3d horn(0.337, 0.251, 0.062), ear(0.264, 0.217, 0.110);
