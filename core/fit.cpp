@@ -235,6 +235,15 @@ void validate(const FitOptions& o) {
     bad("flat_cut_rms must be in 0.001..0.5");
   if (!(o.flat_cut_min_radius >= 0 && o.flat_cut_min_radius <= 1))
     bad("flat_cut_min_radius must be in 0..1");
+  if (!(o.junction_patch_area == 0 ||
+        (o.junction_patch_area >= 0.001 && o.junction_patch_area <= 1)))
+    bad("junction_patch_area must be 0 (off) or in 0.001..1");
+  if (!(o.weak_tip_persistence == 0 ||
+        (o.weak_tip_persistence >= 0.001 && o.weak_tip_persistence <= 1)))
+    bad("weak_tip_persistence must be 0 (off) or in 0.001..1");
+  if (!(o.weak_tip_reach >= 0.001 && o.weak_tip_reach <= 1))
+    bad("weak_tip_reach must be in 0.001..1");
+  if (!(o.weak_tip_cover >= 0 && o.weak_tip_cover <= 1)) bad("weak_tip_cover must be in 0..1");
 }
 
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
@@ -249,6 +258,7 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   const EdgeGraph graph = edge_graph(V, F);
   leaves_to_tips(S, graph, inside, vertex_joint, k, opt, fine_tips);
   drop_twigs(S, graph, k, opt, fine_tips, fused);
+  leaves_to_weak_tips(S, graph, inside, k, opt, fine_tips, fused);
   merge_junctions(S, vertex_joint, k, opt);
   DistanceFields fields(graph);  // from the leaves
   junction_saddles(S, fields, inside, k, opt);

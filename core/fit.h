@@ -74,6 +74,15 @@ struct FitOptions {
   // diagonals) for all of the above: on a broad end (the filled bust's neck cap) the
   // maximum itself moved 0.09 diagonals after one Loop subdivision.
   double tip_plateau = 0.0;
+  // 0: off. Else a weak fine tip (at least this persistence, in diagonals, but below
+  // tip_persistence) within weak_tip_reach of a leaf, and nearer that leaf than any other,
+  // pulls it to its cap (tip_cap, stepped inside) when the leaf is farther than
+  // weak_tip_cover from that cap; of several, the most persistent. A knuckle's leaf, whose end
+  // branch's region is too small for a stable cap (the fist's: 10 surface vertices as read).
+  // Needs fine tips (fit_to_mesh); runs after the twigs are dropped.
+  double weak_tip_persistence = 0.0;
+  double weak_tip_reach = 0.05;
+  double weak_tip_cover = 0.01;
   // ...and that branch then has at least this many joints between its top and its leaf,
   // spread along the surface path from the tip to the top, each at its cross-section's middle.
   int tip_chain_joints = 2;
@@ -125,6 +134,15 @@ struct FitOptions {
   // saddle band of cow's spine branch at its shoulder junction is 0.13 further forward from
   // the tail than from a hind foot, and the junction moved 0.03 after subdivision.
   double junction_leaf_tie = 0.0;
+  // 0: off. Else, with junction_saddle_width, a junction whose patch has at least this area
+  // (diagonals squared) moves to the patch's area centroid instead of its bands' mean, when
+  // that is inside. The patch: the surface within every branch's saddle distance of that
+  // branch's nearest leaf, grown from the vertex nearest the bands' mean. A blob with limbs
+  // (a fist) has a large one, and its bands lie far out on its sides, winding between the
+  // folded fingers: the fist's bands moved 0.08 diagonals after one Loop subdivision, its
+  // patch's centroid 0.016. Measured: the fist's patch 0.177-0.185; of the other meshes'
+  // junctions, homer's chest has the largest, 0.088-0.095; a torso's is small and lopsided.
+  double junction_patch_area = 0.0;
   // 0: off. Else a band chain ends at the band (scanned in quarter spacings) whose centroid
   // comes nearest the branch's top joint, with a joint there when that centroid is farther
   // than this many spacings from the top (a hip beside a pelvis junction): the last joint
@@ -170,7 +188,9 @@ struct FitOptions {
 // inner_end_gap 0..1, inner_section_reach 0 or 0.01..1, twig_length 0 or 0.01..1,
 // twig_tip_persistence 0.001..1, twig_tip_reach 0.001..1, chain_cut_radii 0 or 1..100 (with
 // chain_fast_marching), junction_leaf_tie 0..0.5, flat_cut_span 0 or 0.1..10,
-// flat_cut_normal_dot 0.5..0.999, flat_cut_rms 0.001..0.5, flat_cut_min_radius 0..1.
+// flat_cut_normal_dot 0.5..0.999, flat_cut_rms 0.001..0.5, flat_cut_min_radius 0..1,
+// junction_patch_area 0 or 0.001..1, weak_tip_persistence 0 or 0.001..1, weak_tip_reach
+// 0.001..1, weak_tip_cover 0..1.
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

@@ -229,6 +229,9 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
 const FusedLeaf* find_fused(const std::vector<FusedLeaf>& fused, int joint);
 void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOptions& opt,
                 const std::vector<FineTip>& fine_tips, const std::vector<FusedLeaf>& fused);
+void leaves_to_weak_tips(const Surface& S, const EdgeGraph& graph, const WindingNumber& w, Work& k,
+                         const FitOptions& opt, const std::vector<FineTip>& fine_tips,
+                         const std::vector<FusedLeaf>& fused);
 
 // core/fit_chains.cpp: joints on the surface bands of geodesic distance from a leaf.
 Eigen::Vector3d band_centroid(const Surface& S, const std::vector<double>& d, int start, double t,

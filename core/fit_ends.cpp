@@ -96,6 +96,18 @@ bool flat_cut(const Surface& S, const std::vector<char>& region, const std::vect
   return true;
 }
 
+// The area centroid of the surface within r of a tip (d: the geodesic distance from it);
+// false when that holds no area.
+bool cap_centroid(const Surface& S, const std::vector<double>& d, double r, Eigen::Vector3d& c) {
+  c = Eigen::Vector3d::Zero();
+  double ca = 0;
+  for (int v = 0; v < S.V.rows(); ++v)
+    if (d[v] <= r) c += S.va[v] * S.V.row(v).transpose(), ca += S.va[v];
+  if (!(ca > 0)) return false;
+  c /= ca;
+  return true;
+}
+
 }  // namespace
 
 void extend_leaves(const Surface& S, const WindingNumber& w, const Eigen::VectorXi& vertex_joint,
@@ -229,12 +241,8 @@ void leaves_to_tips(const Surface& S, const EdgeGraph& graph, const WindingNumbe
     if (on_end_branch && holder != j && passes_within(k, nchild, j, p, reach)) continue;
     std::vector<int> prev;
     const std::vector<double> d = shortest_paths(graph, tip.vertex, &prev);
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    double ca = 0;
-    for (int v = 0; v < S.V.rows(); ++v)
-      if (d[v] <= opt.tip_cap * S.diag) c += S.va[v] * S.V.row(v).transpose(), ca += S.va[v];
-    if (!(ca > 0)) continue;
-    c /= ca;
+    Eigen::Vector3d c;
+    if (!cap_centroid(S, d, opt.tip_cap * S.diag, c)) continue;
     if (!on_end_branch) {
       // No free end branch holds the tip (the crown above a bust's root, the far end of a
       // femur rooted at one end, a tail joined to a leg): a new one to its cap, from the
@@ -326,6 +334,40 @@ void drop_twigs(const Surface& S, const EdgeGraph& graph, Work& k, const FitOpti
     --nchild[top];
   }
   for (int j : drop) k.gone[j] = 1;
+}
+
+// weak_tip_persistence: a leaf beside a weak fine tip goes to that tip's cap (FitOptions).
+void leaves_to_weak_tips(const Surface& S, const EdgeGraph& graph, const WindingNumber& w, Work& k,
+                         const FitOptions& opt, const std::vector<FineTip>& fine_tips,
+                         const std::vector<FusedLeaf>& fused) {
+  if (!(opt.weak_tip_persistence > 0)) return;
+  const std::vector<int> nchild = child_counts(k);
+  auto is_leaf = [&](int j) { return nchild[j] == 0 && !k.gone[j] && k.parent[j] >= 0; };
+  const double low = opt.weak_tip_persistence * S.diag, high = opt.tip_persistence * S.diag;
+  std::vector<std::pair<int, Eigen::Vector3d>> moves;  // decided on the leaves as they were
+  for (int leaf = 1; leaf < int(k.pos.size()); ++leaf) {
+    if (!is_leaf(leaf) || find_fused(fused, leaf)) continue;
+    int best = -1;
+    for (size_t t = 0; t < fine_tips.size(); ++t) {
+      const FineTip& tip = fine_tips[t];
+      const double d = (tip.position - k.pos[leaf]).norm();
+      if (!(tip.persistence >= low && tip.persistence < high) || d > opt.weak_tip_reach * S.diag)
+        continue;
+      bool nearest = true;  // the tip's nearest leaf is this one
+      for (int j = 1; j < int(k.pos.size()) && nearest; ++j)
+        nearest = j == leaf || !is_leaf(j) || (tip.position - k.pos[j]).norm() >= d;
+      if (nearest && (best < 0 || tip.persistence > fine_tips[best].persistence)) best = int(t);
+    }
+    if (best < 0) continue;
+    const std::vector<double> d = shortest_paths(graph, S.nearest(fine_tips[best].position));
+    Eigen::Vector3d c, in;
+    if (!cap_centroid(S, d, opt.tip_cap * S.diag, c)) continue;
+    if ((c - k.pos[leaf]).norm() <= opt.weak_tip_cover * S.diag) continue;
+    if (!deep_inside(w, c, S.margin()) && S.nudge_in(w, c, in)) c = in;
+    const double f = deep_inside(w, c, S.margin()) ? 1.0 : inside_stretch(S, w, k.pos[leaf], c);
+    if (f > 0) moves.push_back({leaf, k.pos[leaf] + f * (c - k.pos[leaf])});
+  }
+  for (const auto& [j, p] : moves) k.pos[j] = p;
 }
 
 }  // namespace meshrig::fit_detail

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -80,6 +81,33 @@ int saddle_vertex(const Surface& S, const std::vector<double>& d, const std::vec
   return -1;
 }
 
+// The area centroid of the patch of surface within every (d, t) pair's distance t, grown
+// from the vertex that qualifies nearest p; its area in `area` (0: no vertex qualifies).
+Eigen::Vector3d patch_centroid(
+    const Surface& S, const std::vector<std::pair<const std::vector<double>*, double>>& within,
+    const Eigen::Vector3d& p, std::vector<char>& seen, double& area) {
+  auto in = [&](int v) {
+    for (const auto& [d, t] : within)
+      if (!((*d)[v] <= t)) return false;
+    return true;
+  };
+  area = 0;
+  int start = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (int v = 0; v < int(S.V.rows()); ++v)
+    if (in(v) && (S.V.row(v).transpose() - p).squaredNorm() < best)
+      best = (S.V.row(v).transpose() - p).squaredNorm(), start = v;
+  if (start < 0) return p;
+  std::vector<int> patch = {start};
+  seen[start] = 1;
+  for (size_t q = 0; q < patch.size(); ++q)
+    for (int u : S.nb[patch[q]])
+      if (!seen[u] && in(u)) seen[u] = 1, patch.push_back(u);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int v : patch) c += S.va[v] * S.V.row(v).transpose(), area += S.va[v], seen[v] = 0;
+  return area > 0 ? Eigen::Vector3d(c / area) : p;
+}
+
 }  // namespace
 
 // junction_merge_radii: a junction (a joint with two or more children) whose inner branch
@@ -120,8 +148,9 @@ void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work
   }
 }
 
-// junction_saddle_width: each junction moves to the mean of its branches' saddle bands
-// (FitOptions), when that is inside the mesh.
+// junction_saddle_width: each junction moves to the mean of its branches' saddle bands, or
+// (junction_patch_area) a blob's junction to its patch's centroid (FitOptions), when that is
+// inside the mesh.
 void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNumber& w, Work& k,
                       const FitOptions& opt) {
   if (!(opt.junction_saddle_width > 0)) return;
@@ -140,6 +169,7 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
     for (int l : leaf) source.push_back(S.nearest(k.pos[l]));
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     size_t found = 0;
+    std::vector<std::pair<const std::vector<double>*, double>> within;  // per nearest leaf
     for (size_t i = 0; i < leaf.size(); ++i) {
       std::vector<int> ends;
       for (size_t o = 0; o < leaf.size(); ++o)
@@ -154,6 +184,7 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
         const int saddle = saddle_vertex(S, d, fields.farthest_first(from), ends);
         if (saddle < 0 && l == leaf[i]) break;
         if (saddle < 0) continue;
+        if (l == leaf[i]) within.push_back({&d, d[saddle]});
         c += band_centroid(S, d, saddle, d[saddle], opt.junction_saddle_width * S.diag, seen);
         ++count;
       }
@@ -162,7 +193,12 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
       ++found;
     }
     if (found < leaf.size()) continue;
-    const Eigen::Vector3d p = sum / double(found);
+    Eigen::Vector3d p = sum / double(found);
+    if (opt.junction_patch_area > 0) {  // a blob's junction: its patch's centroid
+      double area = 0;
+      const Eigen::Vector3d c = patch_centroid(S, within, p, seen, area);
+      if (area >= opt.junction_patch_area * S.diag * S.diag) p = c;
+    }
     if (deep_inside(w, p, S.margin())) moves.push_back({J, p});
   }
   for (const auto& [j, p] : moves) k.pos[j] = p;

@@ -150,6 +150,8 @@ RigResult rig_mesh(const Mesh& mesh, const RigOptions& options, const Progress& 
     // The fit's twig rule takes weaker tips too (leaves_to_tips keeps to tip_persistence).
     if (fopt.twig_length > 0)
       gopt.min_persistence = std::min(gopt.min_persistence, fopt.twig_tip_persistence);
+    if (fopt.weak_tip_persistence > 0)  // and the weak tips' pull
+      gopt.min_persistence = std::min(gopt.min_persistence, fopt.weak_tip_persistence);
     // Marched distances: the twig rule's threshold lies between cow's horns and ears, whose
     // persistence by edge paths differs between the two mirrored sides and the samplings.
     gopt.fast_marching = true;

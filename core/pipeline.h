@@ -21,7 +21,9 @@ namespace meshrig {
 // junction_leaf_tie 0.04), inner branches resampled from their upper junction (inner_resample)
 // at their cross-sections' centroids (inner_section_reach 0.1), tips at the centres of their tops
 // (tip_plateau 0.01), tipless twigs dropped (twig_length 0.16), leaves at flat cuts' centroids
-// (flat_cut_span 0.5), split_reach 0.5, min_bone 0.015 and medial_reach 0.05.
+// (flat_cut_span 0.5), a blob's junction at its patch's centroid (junction_patch_area 0.13),
+// leaves pulled to weak tips (weak_tip_persistence 0.02), split_reach 0.5, min_bone 0.015 and
+// medial_reach 0.05.
 // FitOptions' own defaults are the qem extraction's.
 // The fields that differ between the extractions, set for one: the stable values above, or
 // FitOptions' defaults (qem). The rest of `f` (a caller's own settings) stays.
@@ -42,6 +44,8 @@ inline void set_fit_mode(FitOptions& f, bool stable) {
   f.inner_section_reach = stable ? 0.1 : qem.inner_section_reach;
   f.twig_length = stable ? 0.16 : qem.twig_length;
   f.flat_cut_span = stable ? 0.5 : qem.flat_cut_span;
+  f.junction_patch_area = stable ? 0.13 : qem.junction_patch_area;
+  f.weak_tip_persistence = stable ? 0.02 : qem.weak_tip_persistence;
 }
 
 inline FitOptions stable_fit() {

@@ -644,11 +644,12 @@ TEST(Skeleton, TiplessTwigsAreDropped) {
 // JointTreeOptions::prune_keep_length on a twig's region (JointTree.ShortTwigWhoseRegion-
 // ReachesFarIsALimb): under a 1e-4 jitter contraction stopped the fist's knuckle twig short
 // (0.095 long, under 1.2 palm radii) and it was pruned: 2 leaves, the leaves 0.279 apart and
-// the joints 0.245. Now 3 leaves, the leaves 0.046 apart and the joints 0.054 (0.056 and
-// 0.071 before the wrist leaf went to the cut's centre). The root is not asserted: the
-// fist's junction of wrist, thumb and knuckles is ill-posed (README, "Still failing") and
-// under jitters of 1e-6, 1e-5 and 1e-3 it moves 0.14-0.19 with or without these rules (at
-// 1e-4, 0.16 now).
+// the joints 0.245. Now 3 leaves, the leaves 0.043 apart and the joints 0.043 (0.046 and
+// 0.054 before session 18's rules; 0.056 and 0.071 before the wrist leaf went to the cut's
+// centre). The root, the junction of wrist,
+// thumb and knuckles, moved 0.14-0.19 under every jitter until it went to its patch's
+// centroid (FitOptions::junction_patch_area): now 0.016 at 1e-4 (0.003 and 0.009 at 1e-6
+// and 1e-5; at 1e-3 the knuckle twig is lost again and the root moves 0.16).
 TEST(Skeleton, FistKeepsItsKnucklesUnderJitter) {
   RigOptions o;
   o.compute_weights = false;
@@ -662,6 +663,45 @@ TEST(Skeleton, FistKeepsItsKnucklesUnderJitter) {
             0.06 * diagonal(m.V));
   EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)),
             0.065 * diagonal(m.V));
+  EXPECT_LT((a.joints[0].position - b.joints[0].position).norm(), 0.03 * diagonal(m.V));
+}
+
+// FitOptions::junction_patch_area and weak_tip_persistence (stable mode, session 18): the
+// fist meets the resolution rule (after one Loop subdivision leaves 0.012 and joints 0.017
+// apart; 0.032 and 0.037 before). Its root, the junction of wrist, thumb and knuckles, is a
+// blob's: the saddle bands lie far out on the fist's sides and their mean moved 0.037; the
+// centroid of the patch between them (0.18 diagonals squared) moves 0.009. Its knuckle leaf
+// stood on a cap of 10 surface vertices as read (its end branch's region is small) and at a
+// broader cap's centroid after subdivision, 0.032 apart; both now go to the cap of the
+// knuckles' weak tip (persistence 0.028). Each rule is needed.
+TEST(Skeleton, FistResolutionIndependentByItsPatchAndWeakTip) {
+  RigOptions o;
+  o.compute_weights = false;
+  const Mesh m = load("hand.off");
+  const Mesh sub = quality::subdivided(m, 1);
+  const double diag = diagonal(m.V);
+  auto apart = [&](const Skeleton& a, const Skeleton& b) {
+    std::vector<int> la = leaves(a), lb = leaves(b);
+    EXPECT_EQ(la.size(), lb.size());
+    return std::array<double, 3>{
+        quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)) / diag,
+        quality::hausdorff(quality::positions(a), quality::positions(b)) / diag,
+        (a.joints[0].position - b.joints[0].position).norm() / diag};
+  };
+  const auto now = apart(rig_of("hand.off").skeleton, rig_mesh(sub, o).skeleton);
+  EXPECT_LT(now[0], 0.03);
+  EXPECT_LT(now[1], 0.03);
+  EXPECT_LT(now[2], 0.02);
+  RigOptions no_patch = o;
+  no_patch.fit.junction_patch_area = 0;
+  EXPECT_GT(apart(rig_mesh(m, no_patch).skeleton, rig_mesh(sub, no_patch).skeleton)[2], 0.03);
+  RigOptions no_weak = o;
+  no_weak.fit.weak_tip_persistence = 0;
+  EXPECT_GT(apart(rig_mesh(m, no_weak).skeleton, rig_mesh(sub, no_weak).skeleton)[0], 0.03);
+  expect_fit_refused(&FitOptions::junction_patch_area, {-0.1, 0.0005, 2.0});
+  expect_fit_refused(&FitOptions::weak_tip_persistence, {-0.1, 0.0005, 2.0});
+  expect_fit_refused(&FitOptions::weak_tip_reach, {0.0, 2.0});
+  expect_fit_refused(&FitOptions::weak_tip_cover, {-0.1, 2.0});
 }
 
 // FitOptions::flat_cut_span (stable mode): the fist is cut off flat at the wrist, at a
