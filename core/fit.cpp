@@ -84,6 +84,9 @@ void split_bone(const Surface& S, const WindingNumber& w, Work& k, int child, in
   const double margin = opt.sample_margin * S.diag;
   int out = outside_samples(w, k.pos[par], k.pos[child], opt.bone_samples, margin, &worst);
   if (out == 0) return;
+  if (out <= opt.split_graze_samples &&  // it only grazes the margin
+      outside_samples(w, k.pos[par], k.pos[child], opt.bone_samples, 0, nullptr) == 0)
+    return;
   Eigen::Vector3d m;
   if (!S.medial(w, worst, m) || !deep_inside(w, m, S.margin())) return;
   if (opt.split_reach > 0 &&
@@ -244,6 +247,10 @@ void validate(const FitOptions& o) {
   if (!(o.weak_tip_reach >= 0.001 && o.weak_tip_reach <= 1))
     bad("weak_tip_reach must be in 0.001..1");
   if (!(o.weak_tip_cover >= 0 && o.weak_tip_cover <= 1)) bad("weak_tip_cover must be in 0..1");
+  if (!(o.junction_straight_tie >= 0 && o.junction_straight_tie <= 1))
+    bad("junction_straight_tie must be in 0..1");
+  if (!(o.split_graze_samples >= 0 && o.split_graze_samples <= o.bone_samples))
+    bad("split_graze_samples must be in 0..bone_samples");
 }
 
 void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const WindingNumber& inside,
@@ -262,6 +269,9 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   merge_junctions(S, vertex_joint, k, opt);
   DistanceFields fields(graph);  // from the leaves
   junction_saddles(S, fields, inside, k, opt);
+  // Junctions their saddles brought together (two 3-way joints of one shoulder) merge, and
+  // then go to their saddles again: the tree's lengths changed.
+  if (merge_junctions(S, vertex_joint, k, opt)) junction_saddles(S, fields, inside, k, opt);
   const bool march = opt.chain_fast_marching;
   DistanceFields marched(graph, march ? &V : nullptr, march ? &F : nullptr);
   band_chains(S, march ? marched : fields, inside, vertex_joint, k, opt, fused);

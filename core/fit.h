@@ -53,6 +53,11 @@ struct FitOptions {
   int bone_samples = 20;
   // A bone that leaves the mesh is split at most this many times over (2^depth - 1 joints).
   int max_split_depth = 3;
+  // 0: off. Else a bone that only grazes the margin (no sample outside the proxy, at most
+  // this many within sample_margin of its surface) is not split: Loop subdivision shrinks
+  // cow's hock a little, and its bones came within the margin (3 and 1 samples) and were
+  // split after subdivision only (0.034 diagonals apart).
+  int split_graze_samples = 0;
   // 0: no cap; else no joint is added once the skeleton has this many.
   int max_joints = 0;
   // A joint closer than this (diagonals) to its parent is merged into it (joints moved to
@@ -134,6 +139,14 @@ struct FitOptions {
   // saddle band of cow's spine branch at its shoulder junction is 0.13 further forward from
   // the tail than from a hind foot, and the junction moved 0.03 after subdivision.
   double junction_leaf_tie = 0.0;
+  // With junction_saddle_width: a branch's saddle band also averages in its leaves whose
+  // straight distance from the junction is at most (1 + this) times the least of theirs
+  // (0: off). Lengths along the bones depend on how the joint tree sampled a limb: from
+  // cow's shoulder its tail (a few long bones as read, along its curl after one Loop
+  // subdivision) is 0.575 then 0.837 away, the hind feet 0.659 then 0.621, so the spine
+  // branch's nearest leaf flipped and the junction moved 0.035. Straight, the tail is 0.473 /
+  // 0.476 and the feet 0.427-0.439 away: at 0.25 all three count at both samplings.
+  double junction_straight_tie = 0.0;
   // 0: off. Else, with junction_saddle_width, a junction whose patch has at least this area
   // (diagonals squared) moves to the patch's area centroid instead of its bands' mean, when
   // that is inside. The patch: the surface within every branch's saddle distance of that
@@ -190,7 +203,8 @@ struct FitOptions {
 // chain_fast_marching), junction_leaf_tie 0..0.5, flat_cut_span 0 or 0.1..10,
 // flat_cut_normal_dot 0.5..0.999, flat_cut_rms 0.001..0.5, flat_cut_min_radius 0..1,
 // junction_patch_area 0 or 0.001..1, weak_tip_persistence 0 or 0.001..1, weak_tip_reach
-// 0.001..1, weak_tip_cover 0..1.
+// 0.001..1, weak_tip_cover 0..1, junction_straight_tie 0..1, split_graze_samples
+// 0..bone_samples.
 void validate(const FitOptions& options);
 
 // A geodesic tip of a finer sampling of the same surface (the decimation a remeshed proxy

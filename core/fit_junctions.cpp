@@ -49,14 +49,19 @@ std::vector<std::pair<double, int>> leaves_by_length(const Work& k,
 }
 
 // The leaves reached from `from` through its neighbour `first` that count for its saddle
-// band: the nearest along the bones, then (tie > 0) the others within (1 + tie) times its
-// length, nearest first; empty when there is none.
+// band: the nearest along the bones, then the others within (1 + tie) times its length
+// (tie > 0) or within (1 + straight_tie) times the least straight distance from `from`
+// (straight_tie > 0), nearest along the bones first; empty when there is none.
 std::vector<int> near_leaves(const Work& k, const std::vector<std::vector<int>>& nb, int from,
-                             int first, double tie) {
+                             int first, double tie, double straight_tie) {
   std::vector<int> out;
   const std::vector<std::pair<double, int>> found = leaves_by_length(k, nb, from, first);
+  auto straight = [&](int leaf) { return (k.pos[leaf] - k.pos[from]).norm(); };
+  double least = std::numeric_limits<double>::infinity();
+  for (const auto& f : found) least = std::min(least, straight(f.second));
   for (size_t i = 0; i < found.size(); ++i)
-    if (i == 0 || (tie > 0 && found[i].first <= (1 + tie) * found.front().first))
+    if (i == 0 || (tie > 0 && found[i].first <= (1 + tie) * found.front().first) ||
+        (straight_tie > 0 && straight(found[i].second) <= (1 + straight_tie) * least))
       out.push_back(found[i].second);
   return out;
 }
@@ -114,14 +119,14 @@ Eigen::Vector3d patch_centroid(
 // up to the next junction is shorter than that many times the larger of the two joints'
 // region radii merges into the upper one, which moves to their mean position: one 4-way
 // joint and two 3-way joints a little apart (chosen by how surgery sampled the surface) are
-// the same junction. The merged joints are flagged gone.
-void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work& k,
+// the same junction. The merged joints are flagged gone; whether any were.
+bool merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work& k,
                      const FitOptions& opt) {
-  if (!(opt.junction_merge_radii > 0)) return;
+  if (!(opt.junction_merge_radii > 0)) return false;
   const int n = int(k.pos.size());
   const std::vector<double> radius = region_radii(S, vertex_joint, k.pos);
   std::vector<double> weight(n, 1.0);
-  bool changed = true;
+  bool changed = true, merged = false;
   while (changed) {
     changed = false;
     const std::vector<int> nchild = child_counts(k);
@@ -143,9 +148,10 @@ void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work
       weight[a] += weight[b];
       k.gone[b] = 1;
       for (int j : between) k.gone[j] = 1;
-      changed = true;
+      changed = merged = true;
     }
   }
+  return merged;
 }
 
 // junction_saddle_width: each junction moves to the mean of its branches' saddle bands, or
@@ -161,7 +167,9 @@ void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNum
   for (int J = 0; J < n; ++J) {
     if (k.gone[J] || nb[J].size() < 3) continue;
     std::vector<std::vector<int>> near;  // per branch: its nearest leaf first
-    for (int first : nb[J]) near.push_back(near_leaves(k, nb, J, first, opt.junction_leaf_tie));
+    for (int first : nb[J])
+      near.push_back(
+          near_leaves(k, nb, J, first, opt.junction_leaf_tie, opt.junction_straight_tie));
     if (std::any_of(near.begin(), near.end(), [](const auto& l) { return l.empty(); })) continue;
     std::vector<int> leaf;
     for (const auto& l : near) leaf.push_back(l.front());

@@ -17,12 +17,14 @@ namespace meshrig {
 // (chain_spacing 0.06, by fast marching: chain_fast_marching; from their cross-section at a
 // loop's cut: chain_cut_radii 12) ending at the band nearest their top
 // (chain_top_anchor 0.3), junction clusters (junction_merge_radii 0.95) at their saddle bands
-// (junction_saddle_width 0.01, over a branch's leaves within 4% of its nearest:
-// junction_leaf_tie 0.04), inner branches resampled from their upper junction (inner_resample)
+// (junction_saddle_width 0.01, over a branch's leaves within 4% of its nearest along the
+// bones, junction_leaf_tie 0.04, or within 25% straight, junction_straight_tie 0.25), inner
+// branches resampled from their upper junction (inner_resample)
 // at their cross-sections' centroids (inner_section_reach 0.1), tips at the centres of their tops
 // (tip_plateau 0.01), tipless twigs dropped (twig_length 0.16), leaves at flat cuts' centroids
 // (flat_cut_span 0.5), a blob's junction at its patch's centroid (junction_patch_area 0.13),
-// leaves pulled to weak tips (weak_tip_persistence 0.02), split_reach 0.5, min_bone 0.015 and
+// leaves pulled to weak tips (weak_tip_persistence 0.02), no split for a bone that only
+// grazes the margin (split_graze_samples 4), split_reach 0.5, min_bone 0.015 and
 // medial_reach 0.05.
 // FitOptions' own defaults are the qem extraction's.
 // The fields that differ between the extractions, set for one: the stable values above, or
@@ -35,6 +37,8 @@ inline void set_fit_mode(FitOptions& f, bool stable) {
   f.junction_merge_radii = stable ? 0.95 : qem.junction_merge_radii;
   f.junction_saddle_width = stable ? 0.01 : qem.junction_saddle_width;
   f.junction_leaf_tie = stable ? 0.04 : qem.junction_leaf_tie;
+  f.junction_straight_tie = stable ? 0.25 : qem.junction_straight_tie;
+  f.split_graze_samples = stable ? 4 : qem.split_graze_samples;
   f.chain_top_anchor = stable ? 0.3 : qem.chain_top_anchor;
   f.inner_resample = stable ? true : qem.inner_resample;
   f.tip_plateau = stable ? 0.01 : qem.tip_plateau;

@@ -395,12 +395,15 @@ TEST(Skeleton, EveryBoneHasLength) {
 // before), a band chain on its thin curved horn keeps a centroid that is inside but within
 // the margin (the straight line it fell back to was 0.07 off), and the band chain of a leg
 // whose top's nearest vertex lies in another branch's region ends at the nearest vertex
-// its paths reach (it had no band chain).
+// its paths reach (it had no band chain). The fist and cow meet it since session 18
+// (FistResolutionIndependentByItsPatchAndWeakTip, CowResolutionIndependentByStraightTiesAnd-
+// GrazingBones); with man, camel, elephant (StableExtractionKeepsLeavesUnderSubdivision) and
+// knot1 (GenusOneKnotCutStaysPutUnderSubdivision), that is every closed mesh.
 TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
   RigOptions o;
   o.compute_weights = false;
-  for (const char* name :
-       {"homer.off", "cactus.off", "femur.off", "dino.off", "mannequin-devil.off", "bull.off"}) {
+  for (const char* name : {"homer.off", "cactus.off", "femur.off", "dino.off",
+                           "mannequin-devil.off", "bull.off", "hand.off", "cow.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load_closed(name);
     const Skeleton a = rig_mesh(m, o).skeleton;
@@ -483,6 +486,7 @@ TEST(Skeleton, JunctionSaddlesCountAboutAsNearLeaves) {
   EXPECT_LT(moved(o), 0.04);
   RigOptions nearest = o;
   nearest.fit.junction_leaf_tie = 0;
+  nearest.fit.junction_straight_tie = 0;
   EXPECT_GT(moved(nearest), 0.04);
 }
 
@@ -702,6 +706,43 @@ TEST(Skeleton, FistResolutionIndependentByItsPatchAndWeakTip) {
   expect_fit_refused(&FitOptions::weak_tip_persistence, {-0.1, 0.0005, 2.0});
   expect_fit_refused(&FitOptions::weak_tip_reach, {0.0, 2.0});
   expect_fit_refused(&FitOptions::weak_tip_cover, {-0.1, 2.0});
+}
+
+// FitOptions::junction_straight_tie and split_graze_samples (stable mode, session 18): cow
+// meets the resolution rule (after one Loop subdivision leaves 0.023 and joints 0.023
+// apart; 0.036 before). From its shoulder junction the spine branch reaches the tail and
+// both hind feet, and the nearest of them along the bones flipped with the sampling (the
+// tail as read, the feet after subdivision), so the junction moved 0.035; straight, all
+// three are within 25% of the nearest, and count at both. And its hind hock's bones, which
+// come within the sample margin of the surface after subdivision only (Loop subdivision
+// shrinks it a little), are no longer split there (0.034). Each rule is needed.
+TEST(Skeleton, CowResolutionIndependentByStraightTiesAndGrazingBones) {
+  RigOptions o;
+  o.compute_weights = false;
+  const Mesh m = load("cow.off");
+  const Mesh sub = quality::subdivided(m, 1);
+  const double diag = diagonal(m.V);
+  auto joints_apart = [&](const RigOptions& opt) {
+    const Skeleton a = rig_mesh(m, opt).skeleton, b = rig_mesh(sub, opt).skeleton;
+    std::vector<int> la = leaves(a), lb = leaves(b);
+    EXPECT_EQ(la.size(), lb.size());
+    EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
+              0.03 * diag);
+    return quality::hausdorff(quality::positions(a), quality::positions(b)) / diag;
+  };
+  EXPECT_LT(joints_apart(o), 0.03);
+  RigOptions by_bones = o;
+  by_bones.fit.junction_straight_tie = 0;
+  EXPECT_GT(joints_apart(by_bones), 0.03);
+  RigOptions split = o;
+  split.fit.split_graze_samples = 0;
+  EXPECT_GT(joints_apart(split), 0.03);
+  expect_fit_refused(&FitOptions::junction_straight_tie, {-0.1, 1.5});
+  RigOptions bad = o;
+  for (int x : {-1, 21}) {
+    bad.fit.split_graze_samples = x;
+    EXPECT_THROW(validate(bad), Error) << x;
+  }
 }
 
 // FitOptions::flat_cut_span (stable mode): the fist is cut off flat at the wrist, at a
