@@ -269,9 +269,10 @@ void fit_to_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Windi
   merge_junctions(S, vertex_joint, k, opt);
   DistanceFields fields(graph);  // from the leaves
   junction_saddles(S, fields, inside, k, opt);
-  // Junctions their saddles brought together (two 3-way joints of one shoulder) merge, and
-  // then go to their saddles again: the tree's lengths changed.
-  if (merge_junctions(S, vertex_joint, k, opt)) junction_saddles(S, fields, inside, k, opt);
+  // Again from there: junctions the saddles brought together (two 3-way joints of one
+  // shoulder) merge, and the lengths that pick each branch's leaves run between saddles.
+  merge_junctions(S, vertex_joint, k, opt);
+  junction_saddles(S, fields, inside, k, opt);
   const bool march = opt.chain_fast_marching;
   DistanceFields marched(graph, march ? &V : nullptr, march ? &F : nullptr);
   band_chains(S, march ? marched : fields, inside, vertex_joint, k, opt, fused);

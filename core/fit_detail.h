@@ -248,7 +248,7 @@ void band_chains(const Surface& S, DistanceFields& fields, const WindingNumber& 
                  const std::vector<FusedLeaf>& fused);
 
 // core/fit_junctions.cpp: junctions merged and at their saddles, inner branches resampled.
-bool merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work& k,
+void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work& k,
                      const FitOptions& opt);
 void junction_saddles(const Surface& S, DistanceFields& fields, const WindingNumber& w, Work& k,
                       const FitOptions& opt);

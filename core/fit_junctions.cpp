@@ -119,14 +119,14 @@ Eigen::Vector3d patch_centroid(
 // up to the next junction is shorter than that many times the larger of the two joints'
 // region radii merges into the upper one, which moves to their mean position: one 4-way
 // joint and two 3-way joints a little apart (chosen by how surgery sampled the surface) are
-// the same junction. The merged joints are flagged gone; whether any were.
-bool merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work& k,
+// the same junction. The merged joints are flagged gone.
+void merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work& k,
                      const FitOptions& opt) {
-  if (!(opt.junction_merge_radii > 0)) return false;
+  if (!(opt.junction_merge_radii > 0)) return;
   const int n = int(k.pos.size());
   const std::vector<double> radius = region_radii(S, vertex_joint, k.pos);
   std::vector<double> weight(n, 1.0);
-  bool changed = true, merged = false;
+  bool changed = true;
   while (changed) {
     changed = false;
     const std::vector<int> nchild = child_counts(k);
@@ -148,10 +148,9 @@ bool merge_junctions(const Surface& S, const Eigen::VectorXi& vertex_joint, Work
       weight[a] += weight[b];
       k.gone[b] = 1;
       for (int j : between) k.gone[j] = 1;
-      changed = merged = true;
+      changed = true;
     }
   }
-  return merged;
 }
 
 // junction_saddle_width: each junction moves to the mean of its branches' saddle bands, or

@@ -377,6 +377,22 @@ TEST(Skeleton, EveryBoneHasLength) {
   }
 }
 
+// A mesh and its Loop subdivision rigged with `o`: the leaf counts, and how far apart the
+// leaves, all joints and the roots are (diagonals of the mesh).
+struct Apart {
+  size_t leaves_read, leaves_subdivided;
+  double leaves, joints, root;
+};
+Apart apart_after_subdivision(const Mesh& m, const Mesh& sub, const RigOptions& o) {
+  const Skeleton a = rig_mesh(m, o).skeleton, b = rig_mesh(sub, o).skeleton;
+  const double diag = diagonal(m.V);
+  std::vector<int> la = leaves(a), lb = leaves(b);
+  return {la.size(), lb.size(),
+          quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)) / diag,
+          quality::hausdorff(quality::positions(a), quality::positions(b)) / diag,
+          (a.joints[0].position - b.joints[0].position).norm() / diag};
+}
+
 // Issue 3's resolution rule at the defaults, on homer, cactus and femur. On homer it failed
 // with the qem extraction (the default until session 7): 5 leaves instead of 6 after one
 // Loop subdivision (a second leaf at one hand), leaves 0.095 and joints 0.125 diagonals
@@ -406,14 +422,10 @@ TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
                            "mannequin-devil.off", "bull.off", "hand.off", "cow.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load_closed(name);
-    const Skeleton a = rig_mesh(m, o).skeleton;
-    const Skeleton b = rig_mesh(quality::subdivided(m, 1), o).skeleton;
-    const double diag = diagonal(m.V);
-    std::vector<int> la = leaves(a), lb = leaves(b);
-    EXPECT_EQ(la.size(), lb.size());
-    EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
-              0.03 * diag);
-    EXPECT_LT(quality::hausdorff(quality::positions(a), quality::positions(b)), 0.03 * diag);
+    const Apart now = apart_after_subdivision(m, quality::subdivided(m, 1), o);
+    EXPECT_EQ(now.leaves_read, now.leaves_subdivided);
+    EXPECT_LT(now.leaves, 0.03);
+    EXPECT_LT(now.joints, 0.03);
   }
 }
 
@@ -683,25 +695,17 @@ TEST(Skeleton, FistResolutionIndependentByItsPatchAndWeakTip) {
   o.compute_weights = false;
   const Mesh m = load("hand.off");
   const Mesh sub = quality::subdivided(m, 1);
-  const double diag = diagonal(m.V);
-  auto apart = [&](const Skeleton& a, const Skeleton& b) {
-    std::vector<int> la = leaves(a), lb = leaves(b);
-    EXPECT_EQ(la.size(), lb.size());
-    return std::array<double, 3>{
-        quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)) / diag,
-        quality::hausdorff(quality::positions(a), quality::positions(b)) / diag,
-        (a.joints[0].position - b.joints[0].position).norm() / diag};
-  };
-  const auto now = apart(rig_of("hand.off").skeleton, rig_mesh(sub, o).skeleton);
-  EXPECT_LT(now[0], 0.03);
-  EXPECT_LT(now[1], 0.03);
-  EXPECT_LT(now[2], 0.02);
+  const Apart now = apart_after_subdivision(m, sub, o);
+  EXPECT_EQ(now.leaves_read, now.leaves_subdivided);
+  EXPECT_LT(now.leaves, 0.03);
+  EXPECT_LT(now.joints, 0.03);
+  EXPECT_LT(now.root, 0.02);
   RigOptions no_patch = o;
   no_patch.fit.junction_patch_area = 0;
-  EXPECT_GT(apart(rig_mesh(m, no_patch).skeleton, rig_mesh(sub, no_patch).skeleton)[2], 0.03);
+  EXPECT_GT(apart_after_subdivision(m, sub, no_patch).root, 0.03);
   RigOptions no_weak = o;
   no_weak.fit.weak_tip_persistence = 0;
-  EXPECT_GT(apart(rig_mesh(m, no_weak).skeleton, rig_mesh(sub, no_weak).skeleton)[0], 0.03);
+  EXPECT_GT(apart_after_subdivision(m, sub, no_weak).leaves, 0.03);
   expect_fit_refused(&FitOptions::junction_patch_area, {-0.1, 0.0005, 2.0});
   expect_fit_refused(&FitOptions::weak_tip_persistence, {-0.1, 0.0005, 2.0});
   expect_fit_refused(&FitOptions::weak_tip_reach, {0.0, 2.0});
@@ -721,22 +725,16 @@ TEST(Skeleton, CowResolutionIndependentByStraightTiesAndGrazingBones) {
   o.compute_weights = false;
   const Mesh m = load("cow.off");
   const Mesh sub = quality::subdivided(m, 1);
-  const double diag = diagonal(m.V);
-  auto joints_apart = [&](const RigOptions& opt) {
-    const Skeleton a = rig_mesh(m, opt).skeleton, b = rig_mesh(sub, opt).skeleton;
-    std::vector<int> la = leaves(a), lb = leaves(b);
-    EXPECT_EQ(la.size(), lb.size());
-    EXPECT_LT(quality::hausdorff(quality::positions(a, &la), quality::positions(b, &lb)),
-              0.03 * diag);
-    return quality::hausdorff(quality::positions(a), quality::positions(b)) / diag;
-  };
-  EXPECT_LT(joints_apart(o), 0.03);
+  const Apart now = apart_after_subdivision(m, sub, o);
+  EXPECT_EQ(now.leaves_read, now.leaves_subdivided);
+  EXPECT_LT(now.leaves, 0.03);
+  EXPECT_LT(now.joints, 0.03);
   RigOptions by_bones = o;
   by_bones.fit.junction_straight_tie = 0;
-  EXPECT_GT(joints_apart(by_bones), 0.03);
+  EXPECT_GT(apart_after_subdivision(m, sub, by_bones).joints, 0.03);
   RigOptions split = o;
   split.fit.split_graze_samples = 0;
-  EXPECT_GT(joints_apart(split), 0.03);
+  EXPECT_GT(apart_after_subdivision(m, sub, split).joints, 0.03);
   expect_fit_refused(&FitOptions::junction_straight_tie, {-0.1, 1.5});
   RigOptions bad = o;
   for (int x : {-1, 21}) {
