@@ -19,9 +19,9 @@ namespace meshrig {
 // (chain_top_anchor 0.3), junction clusters (junction_merge_radii 0.95) at their saddle bands
 // (junction_saddle_width 0.01, over a branch's leaves within 4% of its nearest along the
 // bones, junction_leaf_tie 0.04, or within 25% straight, junction_straight_tie 0.25), inner
-// branches resampled from their upper junction (inner_resample)
-// at their cross-sections' centroids (inner_section_reach 0.1), tips at the centres of their tops
-// (tip_plateau 0.01), tipless twigs dropped (twig_length 0.16), leaves at flat cuts' centroids
+// branches resampled from their upper junction (inner_resample) at their cross-sections'
+// centroids (inner_section_reach 0.1), tips at the centres of their tops (tip_plateau 0.01),
+// tipless twigs dropped (twig_length 0.16), leaves at flat cuts' centroids
 // (flat_cut_span 0.5), a blob's junction at its patch's centroid (junction_patch_area 0.13),
 // leaves pulled to weak tips (weak_tip_persistence 0.02), no split for a bone that only
 // grazes the margin (split_graze_samples 4), split_reach 0.5, min_bone 0.015 and
