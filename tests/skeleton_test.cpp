@@ -393,6 +393,13 @@ Apart apart_after_subdivision(const Mesh& m, const Mesh& sub, const RigOptions& 
           (a.joints[0].position - b.joints[0].position).norm() / diag};
 }
 
+// Issue 3's resolution rule: the same leaf count, leaves and joints within 0.03 diagonals.
+void expect_resolution_rule(const Apart& now) {
+  EXPECT_EQ(now.leaves_read, now.leaves_subdivided);
+  EXPECT_LT(now.leaves, 0.03);
+  EXPECT_LT(now.joints, 0.03);
+}
+
 // Issue 3's resolution rule at the defaults, on homer, cactus and femur. On homer it failed
 // with the qem extraction (the default until session 7): 5 leaves instead of 6 after one
 // Loop subdivision (a second leaf at one hand), leaves 0.095 and joints 0.125 diagonals
@@ -422,10 +429,7 @@ TEST(Skeleton, ResolutionIndependentUnderLoopSubdivision) {
                            "mannequin-devil.off", "bull.off", "hand.off", "cow.off"}) {
     SCOPED_TRACE(name);
     const Mesh m = load_closed(name);
-    const Apart now = apart_after_subdivision(m, quality::subdivided(m, 1), o);
-    EXPECT_EQ(now.leaves_read, now.leaves_subdivided);
-    EXPECT_LT(now.leaves, 0.03);
-    EXPECT_LT(now.joints, 0.03);
+    expect_resolution_rule(apart_after_subdivision(m, quality::subdivided(m, 1), o));
   }
 }
 
@@ -696,9 +700,7 @@ TEST(Skeleton, FistResolutionIndependentByItsPatchAndWeakTip) {
   const Mesh m = load("hand.off");
   const Mesh sub = quality::subdivided(m, 1);
   const Apart now = apart_after_subdivision(m, sub, o);
-  EXPECT_EQ(now.leaves_read, now.leaves_subdivided);
-  EXPECT_LT(now.leaves, 0.03);
-  EXPECT_LT(now.joints, 0.03);
+  expect_resolution_rule(now);
   EXPECT_LT(now.root, 0.02);
   RigOptions no_patch = o;
   no_patch.fit.junction_patch_area = 0;
@@ -726,9 +728,7 @@ TEST(Skeleton, CowResolutionIndependentByStraightTiesAndGrazingBones) {
   const Mesh m = load("cow.off");
   const Mesh sub = quality::subdivided(m, 1);
   const Apart now = apart_after_subdivision(m, sub, o);
-  EXPECT_EQ(now.leaves_read, now.leaves_subdivided);
-  EXPECT_LT(now.leaves, 0.03);
-  EXPECT_LT(now.joints, 0.03);
+  expect_resolution_rule(now);
   RigOptions by_bones = o;
   by_bones.fit.junction_straight_tie = 0;
   EXPECT_GT(apart_after_subdivision(m, sub, by_bones).joints, 0.03);
